@@ -1,0 +1,1 @@
+"""Allocation methods: learned agents and baselines (imported as ``arl.algos``)."""

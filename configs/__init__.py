@@ -1,0 +1,1 @@
+"""Shipped configuration: scenarios, structures (installed as ``arl.configs``)."""

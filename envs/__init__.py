@@ -1,0 +1,1 @@
+"""The construction site simulator (imported as ``arl.envs``)."""
