@@ -150,7 +150,8 @@ def build_layout(cfg: SiteConfig, structure: Structure) -> SiteLayout:
         )
     n_dep, n_chg = cfg.site.n_depots, cfg.site.n_chargers
     depots = perimeter_points(cfg.site.size, _INSET, np.arange(n_dep) / n_dep)
-    corner_params = 0.125 + 0.25 * np.arange(min(4, n_chg))
+    n_corner = min(4, n_chg)
+    corner_params = 0.125 + 0.25 * np.floor(np.arange(n_corner) * 4 / n_corner)
     extra = n_chg - len(corner_params)
     extra_params = 1 / 16 + np.arange(extra) / max(extra, 1)
     chargers = perimeter_points(cfg.site.size, _INSET, np.concatenate([corner_params, extra_params]))

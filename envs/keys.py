@@ -1,0 +1,29 @@
+"""Every observation, action and TensorDict key name of the envs, declared once.
+
+Plain strings and tuples (no torch) so the PettingZoo env, the TorchRL env, transforms, losses and
+baselines all import the same names.
+"""
+
+GROUP = "agents"
+OBSERVATION = "observation"
+ACTION_MASK = "action_mask"
+ACTION = "action"
+REWARD = "reward"
+DONE = "done"
+TERMINATED = "terminated"
+TRUNCATED = "truncated"
+STATE = "state"
+EVENTS = "events"
+
+AGENT_OBSERVATION = (GROUP, OBSERVATION)
+AGENT_ACTION_MASK = (GROUP, ACTION_MASK)
+AGENT_ACTION = (GROUP, ACTION)
+AGENT_REWARD = (GROUP, REWARD)
+AGENT_DONE = (GROUP, DONE)
+AGENT_TERMINATED = (GROUP, TERMINATED)
+AGENT_TRUNCATED = (GROUP, TRUNCATED)
+
+
+def event_key(name: str) -> tuple[str, str, str]:
+    """TensorDict key of one per-robot event signal, e.g. ``("agents", "events", "energy")``."""
+    return (GROUP, EVENTS, name)
