@@ -16,7 +16,6 @@ index); each loser gets a conflict event and decides again at once, with fresh o
 from __future__ import annotations
 
 import math
-from enum import IntEnum
 
 import numpy as np
 import pymunk
@@ -38,7 +37,9 @@ _WAYPOINT_RADIUS = 0.3  # intermediate waypoints count as passed within this dis
 _EPS = 1e-9
 
 
-class Status(IntEnum):
+class Status:
+    """Robot status codes (plain ints: enum member lookup is too slow for the physics loop)."""
+
     IDLE = 0  # needs a decision
     TO_DEPOT = 1
     QUEUE_DEPOT = 2
@@ -53,7 +54,13 @@ class Status(IntEnum):
     DEAD = 11  # failed for good, or battery depleted
 
 
-class BlockState(IntEnum):
+STATUS_NAMES = tuple(n for n, _ in sorted(((k.lower(), v) for k, v in vars(Status).items() if k.isupper()), key=lambda kv: kv[1]))
+N_STATUS = len(STATUS_NAMES)
+
+
+class BlockState:
+    """Block (task) state codes."""
+
     LOCKED = 0  # its support is not placed yet
     OPEN = 1  # available: supported and nobody has claimed it
     CLAIMED = 2  # a robot is on its way to fetch it
@@ -61,9 +68,15 @@ class BlockState(IntEnum):
     PLACED = 4
 
 
-MOVING = np.array([s in (Status.TO_DEPOT, Status.TO_SITE, Status.TO_CHARGER) for s in Status])
-DOWN = np.array([s in (Status.FAILED, Status.DEAD) for s in Status])
-N_STATUS = len(Status)
+def _lookup(*codes: int) -> np.ndarray:
+    table = np.zeros(N_STATUS, dtype=bool)
+    table[list(codes)] = True
+    return table
+
+
+MOVING = _lookup(Status.TO_DEPOT, Status.TO_SITE, Status.TO_CHARGER)
+DOWN = _lookup(Status.FAILED, Status.DEAD)
+BUSY = ~_lookup(Status.IDLE, Status.WAITING, Status.FAILED, Status.DEAD)
 EVENT_NAMES = ("tasks_completed", "elapsed", "progress", "team_progress", "energy", "conflicts")
 
 
@@ -145,6 +158,13 @@ class Site:
         self.timer_end = np.full(n, np.inf)
         self.battery = np.full(n, cfg.robot.battery_capacity)
         self.energy = np.zeros((n, 3))  # motion, idle, lift (J)
+        self.carry = np.zeros(n, dtype=bool)
+        self.mass = np.full(n, cfg.robot.mass)
+        self.goal = np.zeros((n, 2))
+        self.goal_radius = np.zeros(n)
+        self.waypoint = np.zeros((n, 2))
+        self.waypoint_rest = np.zeros(n)
+        self.has_more = np.zeros(n, dtype=bool)
         self.stall_time = np.zeros(n)
         self.pose_stall = np.zeros(n)
         self.sidestep_until = np.full(n, -np.inf)
@@ -227,8 +247,8 @@ class Site:
 
     @property
     def carrying(self) -> np.ndarray:
-        has = self.task >= 0
-        return has & (self.block_state[np.where(has, self.task, 0)] == BlockState.CARRIED)
+        """(n,) bool: robots with a block on board."""
+        return self.carry
 
     @property
     def global_size(self) -> int:
@@ -409,7 +429,7 @@ class Site:
         order = np.lexsort((lay.depot_pose_dist[depot, reach], self.pose_users[reach]))
         self.pose[r] = reach[order[0]]
         self.pose_users[self.pose[r]] += 1
-        self._drive(r, Status.TO_DEPOT, lay.depots[depot])
+        self._drive(r, Status.TO_DEPOT, lay.depots[depot], SERVICE_RADIUS)
 
     def _start_recharge(self, r: int) -> None:
         lay = self.layout
@@ -419,12 +439,23 @@ class Site:
         c = int(cost.argmin())
         self.charger[r] = c
         self.charger_load[c] += 1
-        self._drive(r, Status.TO_CHARGER, lay.chargers[c])
+        self._drive(r, Status.TO_CHARGER, lay.chargers[c], SERVICE_RADIUS)
 
-    def _drive(self, r: int, status: Status, goal: np.ndarray) -> None:
+    def _drive(self, r: int, status: int, goal: np.ndarray, radius: float) -> None:
+        """Send robot ``r`` along the shortest path to ``goal``; it arrives within ``radius``."""
         self.status[r] = status
         self.paths[r] = self.layout.path(self.pos[r].copy(), np.asarray(goal, dtype=float))
+        self.goal[r] = goal
+        self.goal_radius[r] = radius
+        self._set_waypoint(r)
         self.stall_time[r] = 0.0
+        self.pose_stall[r] = 0.0
+
+    def _set_waypoint(self, r: int) -> None:
+        path = self.paths[r]
+        self.waypoint[r] = path[0]
+        self.waypoint_rest[r] = sum(float(np.linalg.norm(b - a)) for a, b in zip(path, path[1:]))
+        self.has_more[r] = len(path) > 1
 
     # ------------------------------------------------------------------ advance
     def _advance(self) -> None:
@@ -436,11 +467,11 @@ class Site:
                 h = min(dt, t_end - self.time)
                 self._physics_substep(h, moving)
             else:
-                h = min(self._next_event_time(), t_end) - self.time
-                self._accrue(max(h, 0.0))
-            self.time += max(h, 0.0)
+                h = max(min(self._next_event_time(), t_end) - self.time, 0.0)
+                self._accrue(h)
+            self.time += h
             self._process_timers()
-            if self.needs_decision.any():
+            if (self.status == Status.IDLE).any():
                 break
 
     def _next_event_time(self) -> float:
@@ -449,57 +480,57 @@ class Site:
             t = min(t, self._fault_events[self._fault_i][0])
         return min(t, self._next_broadcast)
 
-    def _accrue(self, h: float) -> None:
-        """Idle power, charging and downtime bookkeeping over ``h`` seconds."""
+    def _accrue(self, h: float, motion: np.ndarray | None = None) -> None:
+        """Idle power, motion energy, charging and time bookkeeping over ``h`` seconds."""
         if h <= 0:
             return
         cfg = self.cfg
-        on = ~DOWN[self.status]
-        idle = np.where(on, cfg.energy.idle_power * h, 0.0)
+        status = self.status
+        down = DOWN[status]
+        idle = np.where(down, 0.0, cfg.energy.idle_power * h)
         self.energy[:, 1] += idle
-        charging = self.status == Status.CHARGING
-        self.battery += np.where(charging, cfg.site.charge_power * h, 0.0) - idle
-        busy = ~np.isin(self.status, (Status.IDLE, Status.WAITING)) & on
-        self.busy_time += np.where(busy, h, 0.0)
-        self.down_time += np.where(~on, h, 0.0)
-        self._check_battery()
+        self.battery -= idle
+        if motion is not None:
+            self.energy[:, 0] += motion
+            self.battery -= motion
+        charging = status == Status.CHARGING
+        if charging.any():
+            self.battery += charging * (cfg.site.charge_power * h)
+        self.busy_time += BUSY[status] * h
+        self.down_time += down * h
+        if self.battery.min() <= 0.0 or charging.any():
+            self._check_battery()
 
     def _check_battery(self) -> None:
-        cap = self.cfg.robot.battery_capacity
-        np.clip(self.battery, 0.0, cap, out=self.battery)
-        empty = (self.battery <= 0.0) & ~DOWN[self.status]
-        for r in np.flatnonzero(empty):
+        np.clip(self.battery, 0.0, self.cfg.robot.battery_capacity, out=self.battery)
+        for r in np.flatnonzero((self.battery <= 0.0) & ~DOWN[self.status]):
             self._take_down(int(r), Status.DEAD)
 
     def _physics_substep(self, h: float, moving: np.ndarray) -> None:
         cfg = self.cfg
         v_max, a_max = cfg.robot.max_speed, cfg.robot.max_accel
-        target = np.zeros((self.n, 2))
-        remaining = np.zeros(self.n)
-        for r in np.flatnonzero(moving):
-            path = self.paths[r]
-            while len(path) > 1 and np.linalg.norm(path[0] - self.pos[r]) < _WAYPOINT_RADIUS:
-                path.pop(0)
-            target[r] = path[0]
-            rest = sum(float(np.linalg.norm(b - a)) for a, b in zip(path, path[1:]))
-            remaining[r] = rest
-        delta = target - self.pos
-        dist = np.linalg.norm(delta, axis=1)
-        remaining += dist
-        direction = np.divide(delta, dist[:, None], out=np.zeros_like(delta), where=dist[:, None] > _EPS)
+        delta = self.waypoint - self.pos
+        dist = np.sqrt((delta * delta).sum(axis=1))
+        passed = moving & self.has_more & (dist < _WAYPOINT_RADIUS)
+        if passed.any():
+            for r in np.flatnonzero(passed):
+                self.paths[r].pop(0)
+                self._set_waypoint(int(r))
+            delta = self.waypoint - self.pos
+            dist = np.sqrt((delta * delta).sum(axis=1))
+        direction = delta / np.maximum(dist, _EPS)[:, None]
         side = self.time < self.sidestep_until
         if side.any():
-            ang = np.where(side, _SIDESTEP_ANGLE * self.side_sign, 0.0)
-            c, s = np.cos(ang), np.sin(ang)
-            direction = np.stack([c * direction[:, 0] - s * direction[:, 1], s * direction[:, 0] + c * direction[:, 1]], 1)
-        speed = np.minimum(v_max, np.sqrt(2 * a_max * remaining))
-        desired = np.where(moving[:, None], direction * speed[:, None], 0.0)
-        dv = desired - self.vel
-        dv_norm = np.linalg.norm(dv, axis=1)
-        scale = np.minimum(1.0, a_max * h / np.maximum(dv_norm, _EPS))
-        cmd = np.where(moving[:, None], self.vel + dv * scale[:, None], 0.0)
-        prev_speed = np.linalg.norm(self.vel, axis=1)
-        self._vel_buf.set_float_buf(np.ascontiguousarray(cmd).tobytes())
+            ang = side * self.side_sign * _SIDESTEP_ANGLE
+            c, sn = np.cos(ang), np.sin(ang)
+            dx, dy = direction[:, 0].copy(), direction[:, 1]
+            direction = np.stack([c * dx - sn * dy, sn * dx + c * dy], axis=1)
+        speed = np.minimum(v_max, np.sqrt(2 * a_max * (dist + self.waypoint_rest))) * moving
+        dv = direction * speed[:, None] - self.vel
+        dv_norm = np.sqrt((dv * dv).sum(axis=1))
+        cmd = (self.vel + dv * np.minimum(1.0, a_max * h / np.maximum(dv_norm, _EPS))[:, None]) * moving[:, None]
+        prev2 = (self.vel * self.vel).sum(axis=1)
+        self._vel_buf.set_float_buf(cmd.tobytes())
         pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._vel_buf)
         self.space.step(h)
         self._buf.clear()
@@ -507,56 +538,46 @@ class Site:
         data = np.frombuffer(self._buf.float_buf(), dtype=np.float64)[: 4 * self.n].reshape(self.n, 4)
         self.pos = data[:, 0:2].copy()
         self.vel = data[:, 2:4].copy()
-        self._motion_energy(cmd, prev_speed, h, moving)
-        self._accrue(h)
-        actual = np.linalg.norm(self.vel, axis=1)
-        stalled = moving & (actual < _STALL_SPEED * np.maximum(speed, 0.25))
-        self.stall_time = np.where(stalled, self.stall_time + h, 0.0)
-        start_side = self.stall_time > _STALL_TIME
-        self.sidestep_until = np.where(start_side, self.time + h + _SIDESTEP_TIME, self.sidestep_until)
-        self.stall_time[start_side] = 0.0
-        self.pose_stall = np.where(stalled, self.pose_stall + h, 0.0)
-        self._check_arrivals(moving)
-
-    def _motion_energy(self, cmd: np.ndarray, prev_speed: np.ndarray, h: float, moving: np.ndarray) -> None:
-        cfg = self.cfg
         e = cfg.energy
-        mass = cfg.robot.mass + np.where(self.carrying, self.structure.block_mass, 0.0)
-        speed = np.linalg.norm(cmd, axis=1)
-        rolling = e.rolling_coeff * mass * e.gravity * speed * h
-        kinetic = np.maximum(0.5 * mass * (speed**2 - prev_speed**2), 0.0)
-        used = np.where(moving, (rolling + kinetic) / e.drive_efficiency, 0.0)
-        self.energy[:, 0] += used
-        self.battery -= used
+        cmd2 = (cmd * cmd).sum(axis=1)
+        rolling = e.rolling_coeff * e.gravity * h * np.sqrt(cmd2)
+        kinetic = np.maximum(0.5 * (cmd2 - prev2), 0.0)
+        self._accrue(h, motion=self.mass * (rolling + kinetic) * moving / e.drive_efficiency)
+        actual2 = (self.vel * self.vel).sum(axis=1)
+        stalled = moving & (actual2 < (_STALL_SPEED * np.maximum(speed, 0.25)) ** 2)
+        self.stall_time = (self.stall_time + h) * stalled
+        self.pose_stall = (self.pose_stall + h) * stalled
+        start_side = self.stall_time > _STALL_TIME
+        if start_side.any():
+            self.sidestep_until[start_side] = self.time + h + _SIDESTEP_TIME
+            self.stall_time[start_side] = 0.0
+        to_goal = self.goal - self.pos
+        goal_dist = np.sqrt((to_goal * to_goal).sum(axis=1))
+        arrived = moving & (goal_dist <= self.goal_radius)
+        arrived |= (self.status == Status.TO_SITE) & (self.pose_stall >= _POSE_STALL_TIME) & (goal_dist <= _POSE_NEAR)
+        for r in np.flatnonzero(arrived):
+            self._arrive(int(r))
 
-    def _check_arrivals(self, moving: np.ndarray) -> None:
-        lay = self.layout
-        for r in np.flatnonzero(moving):
-            st = self.status[r]
-            if st == Status.TO_DEPOT:
-                if np.linalg.norm(self.pos[r] - lay.depots[self.depot[r]]) <= SERVICE_RADIUS:
-                    self._join_queue(int(r), self.depot_queue[self.depot[r]], Status.QUEUE_DEPOT)
-                    self._serve_depot(int(self.depot[r]))
-            elif st == Status.TO_CHARGER:
-                if np.linalg.norm(self.pos[r] - lay.chargers[self.charger[r]]) <= SERVICE_RADIUS:
-                    self._join_queue(int(r), self.charger_queue[self.charger[r]], Status.QUEUE_CHARGER)
-                    self._serve_charger(int(self.charger[r]))
-            elif st == Status.TO_SITE:
-                d = np.linalg.norm(self.pos[r] - lay.poses[self.pose[r]])
-                if d <= 2 * self.cfg.physics.arrive_radius or (
-                    d <= _POSE_NEAR and self.pose_stall[r] >= _POSE_STALL_TIME
-                ):
-                    self._stop(int(r), Status.PLACING)
-                    z = self.block_z[self.task[r]]
-                    self.timer_end[r] = self.time + self.cfg.task.place_time + z * self.cfg.task.lift_time_per_layer
+    def _arrive(self, r: int) -> None:
+        st = self.status[r]
+        if st == Status.TO_DEPOT:
+            self._join_queue(r, self.depot_queue[self.depot[r]], Status.QUEUE_DEPOT)
+            self._serve_depot(int(self.depot[r]))
+        elif st == Status.TO_CHARGER:
+            self._join_queue(r, self.charger_queue[self.charger[r]], Status.QUEUE_CHARGER)
+            self._serve_charger(int(self.charger[r]))
+        else:
+            self._stop(r, Status.PLACING)
+            task = self.cfg.task
+            self.timer_end[r] = self.time + task.place_time + self.block_z[self.task[r]] * task.lift_time_per_layer
 
-    def _stop(self, r: int, status: Status) -> None:
+    def _stop(self, r: int, status: int) -> None:
         self.status[r] = status
         self.paths[r] = []
         self.vel[r] = 0.0
         self.bodies[r].velocity = (0.0, 0.0)
 
-    def _join_queue(self, r: int, queue: list[int], status: Status) -> None:
+    def _join_queue(self, r: int, queue: list[int], status: int) -> None:
         self._stop(r, status)
         queue.append(r)
 
@@ -599,7 +620,9 @@ class Site:
         self.depot_load[d] -= 1
         self.depot[r] = -1
         self.block_state[self.task[r]] = BlockState.CARRIED
-        self._drive(r, Status.TO_SITE, self.layout.poses[self.pose[r]])
+        self._drive(r, Status.TO_SITE, self.layout.poses[self.pose[r]], 2 * self.cfg.physics.arrive_radius)
+        self.carry[r] = True
+        self.mass[r] += self.structure.block_mass
         self._serve_depot(d)
 
     def _finish_place(self, r: int) -> None:
@@ -624,8 +647,7 @@ class Site:
         self._step_events["tasks_completed"][r] += 1
         self._step_events["progress"][r] += 1.0 / self.n_blocks
         self.pose_users[self.pose[r]] -= 1
-        self.task[r] = -1
-        self.pose[r] = -1
+        self._unload(r)
         self.status[r] = Status.IDLE
         self._check_battery()
 
@@ -644,6 +666,12 @@ class Site:
         self.charger[r] = -1
         self._serve_charger(c)
 
+    def _unload(self, r: int) -> None:
+        self.task[r] = -1
+        self.pose[r] = -1
+        self.carry[r] = False
+        self.mass[r] = self.cfg.robot.mass
+
     def _release_task(self, r: int) -> None:
         """Give a robot's task back: the block (dropped or never fetched) is open again."""
         t = int(self.task[r])
@@ -652,8 +680,7 @@ class Site:
         self.block_state[t] = BlockState.OPEN
         self.block_owner[t] = -1
         self.pose_users[self.pose[r]] -= 1
-        self.pose[r] = -1
-        self.task[r] = -1
+        self._unload(r)
         d = int(self.depot[r])
         if d >= 0:
             if r in self.depot_queue[d]:
@@ -662,7 +689,7 @@ class Site:
             self.depot[r] = -1
             self._serve_depot(d)
 
-    def _take_down(self, r: int, status: Status) -> None:
+    def _take_down(self, r: int, status: int) -> None:
         self._release_task(r)
         if self.charger[r] >= 0:
             self._leave_charger(r)
