@@ -62,7 +62,7 @@ def render_site(site: Site, size: int = 480) -> np.ndarray:
     r = site.cfg.robot.radius
     for i in range(site.n):
         p = site.pos[i]
-        draw.ellipse([px(p + (-r, r)), px(p + (r, -r))], fill=_STATUS_COLOURS[Status(site.status[i])], outline=(0, 0, 0))
+        draw.ellipse([px(p + (-r, r)), px(p + (r, -r))], fill=_STATUS_COLOURS[int(site.status[i])], outline=(0, 0, 0))
         if site.carrying[i]:
             c = r / 2
             draw.rectangle([px(p + (-c, c)), px(p + (c, -c))], fill=(150, 100, 60))

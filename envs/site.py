@@ -705,7 +705,9 @@ class Site:
                 continue
             if kind == "repair":
                 if self.status[r] == Status.FAILED:
-                    self.bodies[r].body_type = pymunk.Body.DYNAMIC
+                    body = self.bodies[r]
+                    body.body_type = pymunk.Body.DYNAMIC
+                    body.mass, body.moment = self.cfg.robot.mass, math.inf
                     self.status[r] = Status.IDLE
             else:
                 self._take_down(r, Status.DEAD if kind == "die" else Status.FAILED)

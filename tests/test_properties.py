@@ -1,0 +1,69 @@
+"""Property tests: invariants of the simulation over random structures, actions and faults."""
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from arl.envs.config import load_scenario
+from arl.envs.site import DOWN, BlockState, Site
+from arl.envs.structure import structure_from_dict
+
+
+@st.composite
+def structures(draw):
+    nx, ny = draw(st.integers(1, 3)), draw(st.integers(1, 3))
+    heights = draw(st.lists(st.integers(0, 3), min_size=nx * ny, max_size=nx * ny).filter(any))
+    top = max(heights)
+    layers = [
+        "\n".join("".join("#" if heights[y * nx + x] > z else "." for x in range(nx)) for y in range(ny))
+        for z in range(top)
+    ]
+    return structure_from_dict({"name": "random", "layers": layers})
+
+
+faults = st.fixed_dictionaries(
+    {
+        "downtime_fraction": st.sampled_from([0.0, 0.1, 0.3]),
+        "mean_repair_time": st.sampled_from([5.0, 20.0]),
+        "permanent_fraction": st.sampled_from([0.0, 0.34]),
+        "comm_dropout": st.sampled_from([0.0, 0.5]),
+        "sensor_noise": st.sampled_from([0.0, 0.1]),
+    }
+)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(structure=structures(), fault=faults, seed=st.integers(0, 2**16), n_robots=st.integers(1, 4))
+def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
+    cfg = load_scenario("site_small", n_robots=n_robots, faults=fault)
+    site = Site(cfg, structure)
+    site.reset(seed)
+    rng = np.random.default_rng(seed)
+    cap = cfg.robot.battery_capacity
+    placed_before = site.block_state == BlockState.PLACED
+    energy_before = site.energy.sum()
+    steps = 0
+    while not (site.terminated or site.truncated) and steps < 3000:
+        mask = site.action_mask()
+        assert mask.any(axis=1).all()
+        down_before = DOWN[site.status].copy()
+        pos_before = site.pos.copy()
+        site.step(np.where(mask, rng.random(mask.shape), -1.0).argmax(1))
+        steps += 1
+        placed = site.block_state == BlockState.PLACED
+        assert (placed | ~placed_before).all(), "a placed block was removed"
+        new = placed & ~placed_before
+        support = site.structure.support[new]
+        assert ((support < 0) | placed[np.maximum(support, 0)]).all(), "placed without support"
+        assert site.n_placed == int(placed.sum()), "a block was placed twice or counted wrong"
+        counts = site.block_counts()
+        assert counts["placed"] + counts["open"] + counts["in_transit"] == site.n_blocks
+        assert counts["in_transit"] == int(site.carrying.sum())
+        energy = site.energy.sum()
+        assert energy >= energy_before - 1e-9
+        assert ((site.battery >= 0) & (site.battery <= cap)).all()
+        still_down = down_before & DOWN[site.status]
+        assert np.allclose(site.pos[still_down], pos_before[still_down]), "a failed robot moved"
+        assert site.terminated == (site.n_placed == site.n_blocks)
+        placed_before, energy_before = placed, energy
+    assert site.terminated or site.truncated

@@ -1,0 +1,172 @@
+import numpy as np
+import pytest
+
+from arl.envs.config import load_scenario
+from arl.envs.site import BlockState, Site, Status
+
+from conftest import run_random
+
+
+def test_random_episode_completes_with_consistent_accounting(small_site):
+    def check(site):
+        counts = site.block_counts()
+        assert sum(counts.values()) == site.n_blocks
+        e = site.energy
+        assert np.all(e >= 0)
+
+    steps = run_random(small_site, seed=3, check=check)
+    m = small_site.episode_metrics()
+    assert small_site.terminated and m["success"] == 1.0 and steps > 0
+    assert m["energy"] == pytest.approx(m["energy_motion"] + m["energy_idle"] + m["energy_lift"])
+    s = small_site.structure
+    lift = (s.block_mass * 9.81 * small_site.layout.block_height / small_site.cfg.energy.lift_efficiency).sum()
+    assert m["energy_lift"] == pytest.approx(lift)
+    assert m["tct"] == small_site.time < small_site.time_limit
+
+
+def test_time_limit_comes_from_physics_lower_bound():
+    site = Site(load_scenario("site10x100"))
+    lb = site.completion_lower_bound()
+    assert site.time_limit == pytest.approx(3.0 * lb)
+    fixed = Site(load_scenario("site10x100", episode={"time_limit": 50.0}))
+    assert fixed.time_limit == 50.0
+
+
+def test_truncation_at_time_limit():
+    site = Site(load_scenario("site_small", episode={"time_limit": 15.0}))
+    run_random(site, seed=0)
+    assert site.truncated and not site.terminated and site.time == pytest.approx(15.0)
+
+
+def test_busy_robot_may_only_continue_and_idle_may_choose(small_site):
+    small_site.reset(0)
+    mask = small_site.action_mask()
+    assert mask[:, : small_site.k].any(axis=1).all() and not mask[:, small_site.CONTINUE].any()
+    small_site.step(np.zeros(small_site.n, dtype=int) + np.arange(small_site.n))
+    mask = small_site.action_mask()
+    busy = ~small_site.needs_decision
+    assert busy.any()
+    assert (mask[busy].sum(axis=1) == 1).all() and mask[busy, small_site.CONTINUE].all()
+
+
+def test_conflict_tie_break_by_eta(small_site):
+    small_site.reset(1)
+    task = small_site.offers[0, 0]
+    slots = [int(np.flatnonzero(small_site.offers[r] == task)[0]) for r in range(small_site.n)]
+    etas = [small_site.offer_eta[r, slots[r]] for r in range(small_site.n)]
+    ev = small_site.step(np.array(slots))
+    winner = int(np.argmin(etas))
+    assert small_site.task[winner] == task and small_site.block_owner[task] == winner
+    losers = [r for r in range(small_site.n) if r != winner]
+    assert ev["conflicts"][losers].tolist() == [1.0] * len(losers) and ev["conflicts"][winner] == 0
+    assert small_site.needs_decision[losers].all() and ev["elapsed"][0] == 0.0
+
+
+def test_illegal_actions_are_mapped_and_counted(small_site):
+    small_site.reset(0)
+    small_site.step(np.full(small_site.n, small_site.CONTINUE))
+    assert small_site.invalid_actions == small_site.n
+    assert not small_site.needs_decision.all() or small_site.time > 0
+
+
+def test_downtime_fraction_is_met_on_average():
+    cfg = load_scenario("site10x100", faults={"downtime_fraction": 0.2, "mean_repair_time": 10.0})
+    from arl.envs.faults import draw_schedule
+
+    rng = np.random.default_rng(0)
+    horizon = 20_000.0
+    sched = draw_schedule(cfg.faults, 10, horizon, rng)
+    down = sum(min(e, horizon) - s for robot in sched.downtime for s, e in robot) / (10 * horizon)
+    assert down == pytest.approx(0.2, abs=0.02)
+
+
+def test_failed_robot_stops_drops_block_and_task_reopens():
+    cfg = load_scenario("site_small", faults={"downtime_fraction": 0.3, "mean_repair_time": 15.0})
+    site = Site(cfg)
+    seen_drop = False
+    for seed in range(20):
+        site.reset(seed)
+        policy_rng = np.random.default_rng(seed)
+        while not (site.terminated or site.truncated):
+            carrying_before = site.carrying.copy()
+            tasks_before = site.task.copy()
+            pos_before = site.pos.copy()
+            down_before = site.status >= Status.FAILED
+            mask = site.action_mask()
+            site.step(np.where(mask, policy_rng.random(mask.shape), -1).argmax(1))
+            still_down = down_before & (site.status >= Status.FAILED)
+            assert np.allclose(site.pos[still_down], pos_before[still_down])
+            newly_down = (site.status >= Status.FAILED) & ~down_before
+            for r in np.flatnonzero(newly_down & carrying_before):
+                t = tasks_before[r]
+                assert site.block_state[t] in (BlockState.OPEN, BlockState.CLAIMED, BlockState.CARRIED, BlockState.PLACED)
+                assert site.task[r] == -1 and not site.carrying[r]
+                seen_drop = True
+        if seen_drop:
+            break
+    assert seen_drop
+
+
+def test_permanent_failures_keep_episode_running():
+    cfg = load_scenario("site_small", faults={"permanent_fraction": 0.34})
+    site = Site(cfg)
+    run_random(site, seed=2)
+    assert (site.status == Status.DEAD).sum() == 1
+    assert site.terminated or site.truncated
+    assert site.episode_metrics()["blocks_placed"] > 0
+
+
+def test_comm_dropout_makes_global_snapshots_stale():
+    full = Site(load_scenario("site_small", faults={"comm_dropout": 1.0}))
+    full.reset(0)
+    full.step(full.action_mask().argmax(1))
+    run_random(full, seed=0)
+    assert (full.snapshot_time == 0.0).all()
+    none = Site(load_scenario("site_small"))
+    run_random(none, seed=0)
+    assert (none.snapshot_time > 0).all()
+
+
+def test_battery_within_bounds_and_recharge_restores(small_site):
+    small_site.reset(0)
+    cap = small_site.cfg.robot.battery_capacity
+    small_site.battery[:] = 0.3 * cap
+    small_site.step(np.full(small_site.n, small_site.RECHARGE))
+    assert (small_site.status != Status.IDLE).all()
+    full = np.zeros(small_site.n, dtype=bool)
+    for _ in range(200):
+        wait = np.where(small_site.needs_decision, small_site.WAIT, small_site.CONTINUE)
+        small_site.step(wait)
+        assert ((small_site.battery >= 0) & (small_site.battery <= cap)).all()
+        full |= small_site.battery > 0.99 * cap
+        if full.all():
+            break
+    assert full.all()
+    assert small_site.energy[:, 0].sum() > 0
+
+
+def test_robots_never_enter_the_structure(small_site):
+    hx, hy = small_site.layout.keepout
+    r = small_site.cfg.robot.radius
+
+    def check(site):
+        inside = (np.abs(site.pos[:, 0]) < hx - r - 0.05) & (np.abs(site.pos[:, 1]) < hy - r - 0.05)
+        assert not inside.any()
+
+    for seed in range(3):
+        run_random(small_site, seed=seed, check=check)
+
+
+def test_determinism_same_seed_same_trajectory():
+    def trace(seed):
+        site = Site(load_scenario("site_small", faults={"downtime_fraction": 0.1, "sensor_noise": 0.1}))
+        out = []
+        run_random(site, seed=seed, check=lambda s: out.append((s.time, s.pos.copy(), s.battery.copy())))
+        return out, site.episode_metrics()
+
+    a, ma = trace(5)
+    b, mb = trace(5)
+    c, _ = trace(6)
+    assert len(a) == len(b) and all(x[0] == y[0] and np.array_equal(x[1], y[1]) for x, y in zip(a, b))
+    assert ma == pytest.approx(mb, nan_ok=True)
+    assert len(a) != len(c) or any(not np.array_equal(x[1], y[1]) for x, y in zip(a, c))
