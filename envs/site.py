@@ -35,6 +35,7 @@ _POSE_STALL_TIME = 2.0  # stalled this long near its pose, a robot places from w
 _POSE_NEAR = 1.2  # (m)
 _WAYPOINT_RADIUS = 0.3  # intermediate waypoints count as passed within this distance (m)
 _EPS = 1e-9
+_MIN_SUBSTEP = 0.1  # shortest physics substep, as a share of physics.dt
 
 
 class Status:
@@ -113,6 +114,7 @@ class Site:
         self.column_xy = np.zeros((len(columns), 2))
         self.column_xy[self.block_column] = self.layout.block_xy
         self.time_limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
+        self.substeps = 0  # physics substeps taken over the Site's lifetime (for benchmarks)
         self._flags = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
         self._buf = pb.Buffer()
         self._vel_buf = pb.Buffer()
@@ -211,6 +213,9 @@ class Site:
             shape.elasticity = 0.0
             self.space.add(body, shape)
             self.bodies.append(body)
+        self._robot_of_id = {body.id: r for r, body in enumerate(self.bodies)}
+        self.markers: dict[int, pymunk.Shape] = {}
+        self._refresh_order()
         self.pos = positions.copy()
         self.vel = np.zeros((self.n, 2))
 
@@ -459,13 +464,20 @@ class Site:
 
     # ------------------------------------------------------------------ advance
     def _advance(self) -> None:
-        t_end = min(self.time + self.cfg.physics.max_interval, self.time_limit)
+        """Simulate until a robot needs a decision, ``physics.max_interval`` has passed (a soft end:
+        a physics substep may overrun it), the structure is complete or the time limit is hit."""
+        limit = self.time_limit
+        t_end = min(self.time + self.cfg.physics.max_interval, limit)
         dt = self.cfg.physics.dt
         while self.time < t_end - _EPS and not self.terminated:
             moving = MOVING[self.status]
             if moving.any():
-                h = min(dt, t_end - self.time)
-                self._physics_substep(h, moving)
+                h = min(dt, limit - self.time)
+                # pymunk's overlap correction scales with 1/h: never step it for a sliver of time
+                if h >= _MIN_SUBSTEP * dt:
+                    self._physics_substep(h, moving)
+                else:
+                    self._accrue(h)
             else:
                 h = max(min(self._next_event_time(), t_end) - self.time, 0.0)
                 self._accrue(h)
@@ -530,14 +542,17 @@ class Site:
         dv_norm = np.sqrt((dv * dv).sum(axis=1))
         cmd = (self.vel + dv * np.minimum(1.0, a_max * h / np.maximum(dv_norm, _EPS))[:, None]) * moving[:, None]
         prev2 = (self.vel * self.vel).sum(axis=1)
-        self._vel_buf.set_float_buf(cmd.tobytes())
+        self._native_vel[self._rows] = cmd[self._robots]
+        self._vel_buf.set_float_buf(self._native_vel)
         pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._vel_buf)
         self.space.step(h)
+        self.substeps += 1
         self._buf.clear()
         pb.get_space_bodies(self.space, self._flags, self._buf)
-        data = np.frombuffer(self._buf.float_buf(), dtype=np.float64)[: 4 * self.n].reshape(self.n, 4)
-        self.pos = data[:, 0:2].copy()
-        self.vel = data[:, 2:4].copy()
+        native = np.frombuffer(self._buf.float_buf(), dtype=np.float64)[: 4 * self._native_count]
+        native = native.reshape(self._native_count, 4)[self._rows]
+        self.pos[self._robots] = native[:, 0:2]
+        self.vel[self._robots] = native[:, 2:4]
         e = cfg.energy
         cmd2 = (cmd * cmd).sum(axis=1)
         rolling = e.rolling_coeff * e.gravity * h * np.sqrt(cmd2)
@@ -690,12 +705,46 @@ class Site:
             self._serve_depot(d)
 
     def _take_down(self, r: int, status: int) -> None:
+        if DOWN[self.status[r]]:  # a robot under repair that now fails for good
+            self.status[r] = max(self.status[r], status)
+            return
         self._release_task(r)
         if self.charger[r] >= 0:
             self._leave_charger(r)
         self._stop(r, status)
         self.timer_end[r] = np.inf
-        self.bodies[r].body_type = pymunk.Body.KINEMATIC
+        self._freeze(r)
+
+    def _freeze(self, r: int) -> None:
+        """Take a down robot's body out of the world and leave a static obstacle in its place:
+        it cannot move or be pushed, and the bodies still simulated are only the working ones."""
+        body = self.bodies[r]
+        shape = next(iter(body.shapes))
+        self.space.remove(body, shape)
+        marker = pymunk.Circle(self.space.static_body, self.cfg.robot.radius, offset=tuple(self.pos[r]))
+        marker.friction = 0.0
+        self.space.add(marker)
+        self.markers[r] = marker
+        self._refresh_order()
+
+    def _unfreeze(self, r: int) -> None:
+        self.space.remove(self.markers.pop(r))
+        body = self.bodies[r]
+        body.position = tuple(self.pos[r])
+        body.velocity = (0.0, 0.0)
+        self.space.add(body, *body.shapes)
+        self._refresh_order()
+
+    def _refresh_order(self) -> None:
+        """Map pymunk's native body order (which the batch API reads and writes in, and which
+        changes when bodies leave or rejoin the space) to robot indices."""
+        buf = pb.Buffer()
+        pb.get_space_bodies(self.space, pb.BodyFields.BODY_ID, buf)
+        ids = [int(i) for i in np.frombuffer(buf.int_buf(), dtype=np.uintp)]
+        self._native_count = len(ids)  # includes the static body that holds walls and blocks
+        self._rows = np.array([k for k, i in enumerate(ids) if i in self._robot_of_id], dtype=np.int64)
+        self._robots = np.array([self._robot_of_id[i] for i in ids if i in self._robot_of_id], dtype=np.int64)
+        self._native_vel = np.zeros((self._native_count, 2))
 
     def _process_faults(self) -> None:
         while self._fault_i < len(self._fault_events) and self._fault_events[self._fault_i][0] <= self.time + _EPS:
@@ -705,9 +754,7 @@ class Site:
                 continue
             if kind == "repair":
                 if self.status[r] == Status.FAILED:
-                    body = self.bodies[r]
-                    body.body_type = pymunk.Body.DYNAMIC
-                    body.mass, body.moment = self.cfg.robot.mass, math.inf
+                    self._unfreeze(r)
                     self.status[r] = Status.IDLE
             else:
                 self._take_down(r, Status.DEAD if kind == "die" else Status.FAILED)

@@ -1,5 +1,7 @@
 """Property tests: invariants of the simulation over random structures, actions and faults."""
 
+import os
+
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -32,7 +34,7 @@ faults = st.fixed_dictionaries(
 )
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=int(os.environ.get("ARL_HYPOTHESIS_EXAMPLES", 60)), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(structure=structures(), fault=faults, seed=st.integers(0, 2**16), n_robots=st.integers(1, 4))
 def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
     cfg = load_scenario("site_small", n_robots=n_robots, faults=fault)
@@ -65,5 +67,8 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
         still_down = down_before & DOWN[site.status]
         assert np.allclose(site.pos[still_down], pos_before[still_down]), "a failed robot moved"
         assert site.terminated == (site.n_placed == site.n_blocks)
+        bodies = np.array([tuple(b.position) for b in site.bodies])  # down robots keep their place
+        assert np.allclose(bodies, site.pos), "robot state and pymunk bodies disagree"
+        assert tuple(site.space.static_body.velocity) == (0.0, 0.0), "walls and blocks were set in motion"
         placed_before, energy_before = placed, energy
     assert site.terminated or site.truncated

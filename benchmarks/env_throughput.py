@@ -1,0 +1,138 @@
+"""Env throughput with random legal actions: simulated seconds and robot decisions per wall second.
+
+For each scenario it runs the PettingZoo env and the TorchRL env at B=1 and B=32 for a fixed wall
+budget, then times pymunk alone on the same world for the same number of physics substeps (the
+floor) and prints the share of step time spent inside pymunk.
+
+"Robot decisions" counts every robot action the policy produced (B x N per env step); "choices"
+counts only robots that had more than one legal action (a real allocation decision).
+
+    python benchmarks/env_throughput.py [--seconds 10] [--scenarios site10x100 site50x1000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+import pymunk.batch as pb
+import torch
+
+import arl
+from arl.envs import ConstructionEnv
+from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, event_key
+
+
+def _masked_random(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    return np.where(mask, rng.random(mask.shape), -1.0).argmax(-1)
+
+
+def bench_pettingzoo(scenario: str, seconds: float) -> dict:
+    env = ConstructionEnv(scenario)
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=0)
+    agents = env.possible_agents
+    sim, steps, choices, episode = 0.0, 0, 0, 0
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        mask = np.stack([obs[a]["action_mask"] for a in agents]).astype(bool)
+        choices += int((mask.sum(1) > 1).sum())
+        actions = _masked_random(mask, rng)
+        t0 = env.site.time
+        obs, *_ = env.step({a: int(actions[i]) for i, a in enumerate(agents)})
+        sim += env.site.time - t0
+        steps += 1
+        if not env.agents:
+            episode += 1
+            obs, _ = env.reset(seed=episode)
+    wall = time.perf_counter() - start
+    return _result("pettingzoo", 1, env.site.n, sim, steps, choices, wall, [env.site])
+
+
+def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
+    env = arl.make_env(scenario, batch_size=(batch,) if batch > 1 else ())
+    env.set_seed(0)
+    gen = torch.Generator().manual_seed(0)
+    td = env.reset()
+    sim, steps, choices = 0.0, 0, 0
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        mask = td.get(AGENT_ACTION_MASK)
+        choices += int((mask.sum(-1) > 1).sum())
+        scores = torch.rand(mask.shape, generator=gen).masked_fill(~mask, -1.0)
+        td.set(AGENT_ACTION, scores.argmax(-1))
+        out, td = env.step_and_maybe_reset(td)
+        sim += float(out.get(("next", *event_key("elapsed"))).reshape(batch, -1)[:, 0].sum())
+        steps += 1
+    wall = time.perf_counter() - start
+    return _result(f"torchrl B={batch}", batch, env.n_agents, sim, steps, choices, wall, env.sites)
+
+
+def pymunk_floor(site, repeats: int = 2000) -> float:
+    """Seconds per substep of pymunk alone (set velocities, step, read state) on this world."""
+    space = site.space.copy()
+    n = site.n
+    vel = pb.Buffer()
+    vel.set_float_buf(np.zeros((n, 2)).tobytes())
+    buf = pb.Buffer()
+    flags = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
+    dt = site.cfg.physics.dt
+    start = time.perf_counter()
+    for _ in range(repeats):
+        pb.set_space_bodies(space, pb.BodyFields.VELOCITY, vel)
+        space.step(dt)
+        buf.clear()
+        pb.get_space_bodies(space, flags, buf)
+    return (time.perf_counter() - start) / repeats
+
+
+def _result(api, batch, n_robots, sim, steps, choices, wall, sites) -> dict:
+    substeps = sum(s.substeps for s in sites)
+    floor = pymunk_floor(sites[0]) * substeps
+    return {
+        "api": api,
+        "batch": batch,
+        "robots": n_robots,
+        "wall_s": round(wall, 2),
+        "sim_s_per_wall_s": round(sim / wall, 1),
+        "robot_decisions_per_s": round(steps * batch * n_robots / wall, 1),
+        "choices_per_s": round(choices / wall, 1),
+        "env_steps_per_s": round(steps / wall, 1),
+        "pymunk_share": round(floor / wall, 3),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=10.0, help="wall budget per case")
+    parser.add_argument("--scenarios", nargs="+", default=["site10x100", "site50x1000"])
+    parser.add_argument("--batches", nargs="+", type=int, default=[1, 32])
+    parser.add_argument("--output", default="results/env_throughput.json")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    rows = []
+    for scenario in args.scenarios:
+        cases = [lambda: bench_pettingzoo(scenario, args.seconds)]
+        cases += [lambda b=b: bench_torchrl(scenario, b, args.seconds) for b in args.batches]
+        for case in cases:
+            row = {"scenario": scenario, **case()}
+            rows.append(row)
+            print(
+                f"| {row['scenario']} | {row['api']} | {row['sim_s_per_wall_s']} | {row['robot_decisions_per_s']} "
+                f"| {row['choices_per_s']} | {row['env_steps_per_s']} | {100 * row['pymunk_share']:.0f}% |",
+                flush=True,
+            )
+    machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(), "python": platform.python_version(), "torch": torch.__version__}
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"machine": machine, "seconds_per_case": args.seconds, "rows": rows}, indent=2))
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
