@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .config import ConfigError
-from .site import DOWN, N_STATUS, Site, Status
+from .site import N_STATUS, Site, Status
 
 ETA_SCALE = 60.0  # seconds that map to 1.0 in time-like features
 TASK_SLOT_FEATURES = ("pick_dx", "pick_dy", "place_dx", "place_dy", "eta", "priority", "layer", "contention", "valid")
@@ -177,7 +177,3 @@ class ObservationBuilder:
         s = self.site
         return np.concatenate([self._own(s.pos, s.vel).ravel(), s.global_vector()]).astype(np.float32)
 
-
-def active_mask(site: Site) -> np.ndarray:
-    """(n,) bool: robots that are up (neither failed nor dead)."""
-    return ~DOWN[site.status]
