@@ -1,99 +1,270 @@
-"""The ``arl`` command line.
+"""The ``arl`` command line (Hydra): ``arl evaluate``, ``arl benchmark``, ``arl render``.
 
-``arl run`` evaluates the random legal policy on a scenario and writes an episode GIF (the
-baselines and the Hydra-based ``evaluate`` / ``benchmark`` commands replace it in later work);
-``arl render`` writes a GIF of one episode.
+    arl evaluate algo=ptq env=site10x100 failures=downtime20 eval.episodes=20 eval.seed=0 output=DIR
+    arl benchmark env=site10x100 'algos=[ptq,planner,auction,greedy,random]'
+    arl render algo=planner env=site10x100 output=episode.gif
+    arl evaluate -m eval.seed=0,1,2
+
+Every run is validated after composition: a bad name or value stops it with one line naming the
+full key and what is allowed, exit status 2, before anything is written. An existing, non-empty
+output folder (or an existing GIF) is never written into unless ``overwrite=true``.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
+import itertools
 import sys
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-import numpy as np
+from hydra import compose, initialize_config_dir
+from hydra.core.config_store import ConfigStore
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.errors import HydraException
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
-from .algos.random_policy import RandomPolicy
-from .envs.config import ConfigError, load_scenario
+from .algos.base import DecisionContext
+from .envs.config import SCENARIO_DIR, ConfigError, FaultConfig, SiteConfig, load_scenario
+from .envs.core import EnvCore
 from .envs.render import write_episode_gif
 from .envs.site import Site
 from .envs.structure import StructureError
+from .evaluation import evaluate, write_results
+from .registry import ALGORITHMS, algorithm_config, make_policy
+
+CONFIG_DIR = SCENARIO_DIR.parent
+COMMANDS = ("evaluate", "benchmark", "render")
+GROUPS = ("env", "algo", "failures", "structure")
 
 
-def _run_episodes(site: Site, episodes: int, seed: int) -> list[dict[str, float]]:
-    policy = RandomPolicy(seed)
+@dataclass
+class FailureScenario(FaultConfig):
+    """A ``failures/`` config: a name plus the fault fields."""
+
+    name: str = "none"
+
+
+def register_schemas() -> None:
+    """Register the typed schemas the ``env/`` and ``failures/`` YAMLs build on, so Hydra knows
+    every field (any can be overridden on any scenario) and checks its type."""
+    store = ConfigStore.instance()
+    store.store(group="env", name="site_schema", node=SiteConfig)
+    store.store(group="failures", name="failures_schema", node=FailureScenario)
+
+
+register_schemas()
+
+
+class UsageError(Exception):
+    """A bad command line or config value; its message is the one line the user sees."""
+
+
+@dataclass
+class Job:
+    """A validated run: everything a command needs, checked before anything is written."""
+
+    command: str
+    site: SiteConfig
+    algos: list[tuple[str, dict[str, Any]]]
+    episodes: int
+    seed: int
+    progress: bool
+    output: Path
+    overwrite: bool
+    config: DictConfig
+
+
+def _group_options(group: str) -> list[str]:
+    return sorted(p.stem for p in (CONFIG_DIR / group).glob("*.yaml"))
+
+
+def _algo_params(cfg: DictConfig, name: str) -> dict[str, Any]:
+    if name == cfg.algo.name:
+        params = OmegaConf.to_container(cfg.algo, resolve=True)
+    else:
+        params = OmegaConf.to_container(OmegaConf.load(CONFIG_DIR / "algo" / f"{name}.yaml"), resolve=True)
+    params.pop("name")
+    return params
+
+
+def _site_config(cfg: DictConfig) -> SiteConfig:
+    env = OmegaConf.to_container(cfg.env, resolve=True)
+    faults = OmegaConf.to_container(cfg.failures, resolve=True)
+    faults.pop("name", None)
+    if cfg.get("structure") is not None:
+        env["structure"] = str(cfg.structure.name)
+    if cfg.structure_file is not None:
+        env["structure"] = str(cfg.structure_file)
+    try:
+        site = load_scenario({**env, "faults": faults})
+        Site(site)  # loads the structure and lays out the site: catches what only physics can tell
+    except ConfigError as exc:
+        raise UsageError(str(exc).replace("env.faults.", "failures.")) from None
+    return site
+
+
+def _int(value: Any, key: str, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise UsageError(f"{key}: must be an integer >= {low}, got {value!r}")
+    return value
+
+
+def _default_output(command: str, cfg: DictConfig) -> Path:
+    what = "-".join(cfg.algos) if command == "benchmark" else cfg.algo.name
+    tail = f"{cfg.env.name}-{cfg.failures.name}-{what}-seed{cfg.eval.seed}"
+    return Path("outputs") / command / (f"{tail}.gif" if command == "render" else tail)
+
+
+def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
+    """Validate a composed config for ``command``; raise :class:`UsageError` on the first problem."""
+    site = _site_config(cfg)
+    if command == "benchmark":
+        names = list(cfg.algos)
+        if not names:
+            raise UsageError("algos: give at least one method")
+        for i, name in enumerate(names):
+            if name not in ALGORITHMS:
+                raise UsageError(f"algos[{i}]: {name!r} unknown (allowed: {', '.join(ALGORITHMS)})")
+    else:
+        names = [cfg.algo.name]
+    algos = []
+    for name in names:
+        params = _algo_params(cfg, name)
+        algorithm_config(name, params, prefix="algo" if command != "benchmark" else f"algo/{name}")
+        algos.append((name, params))
+    episodes = _int(cfg.eval.episodes, "eval.episodes", 1)
+    seed = _int(cfg.eval.seed, "eval.seed", 0)
+    output = Path(cfg.output) if cfg.output is not None else _default_output(command, cfg)
+    if job_num is not None and cfg.output is not None:
+        output = output / str(job_num) if command != "render" else output.with_name(f"{output.stem}-{job_num}{output.suffix}")
+    if not isinstance(cfg.overwrite, bool):
+        raise UsageError(f"overwrite: must be true or false, got {cfg.overwrite!r}")
+    if not cfg.overwrite:
+        if command == "render" and output.exists():
+            raise UsageError(f"output: {output} exists (pass overwrite=true to replace it)")
+        if command != "render" and output.is_dir() and any(output.iterdir()):
+            raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true to write into it)")
+    return Job(command, site, algos, episodes, seed, bool(cfg.eval.progress), output, cfg.overwrite, cfg)
+
+
+# ---------------------------------------------------------------------- commands
+def run_job(job: Job) -> None:
+    """Carry out a validated job."""
+    if job.command == "render":
+        name, params = job.algos[0]
+        policy = make_policy(name, params)
+        core = EnvCore(job.site)
+        policy.reset(core.site, job.seed)
+        frames = write_episode_gif(
+            core, lambda tr: policy.act(DecisionContext(core.site, tr.observation, tr.action_mask)), job.output, seed=job.seed
+        )
+        print(f"wrote {job.output} ({frames} frames, {name} on {job.site.name})")
+        return
+    evaluations = [
+        evaluate(job.site, name, lambda n=name, p=params: make_policy(n, p), job.episodes, job.seed, job.progress)
+        for name, params in job.algos
+    ]
+    job.output.mkdir(parents=True, exist_ok=True)
+    (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
+    result = write_results(job.output, evaluations, job.site.name)
+    if job.command == "benchmark":
+        from .plots import bar_chart
+
+        bar_chart(result["summaries"], job.output / "benchmark.png", title=f"{job.site.name}, failures={job.config.failures.name}")
+    print(result["table"])
+    written = "metrics.json, episodes.csv, table.md, config.yaml" + (", benchmark.png" if job.command == "benchmark" else "")
+    print(f"\nwrote {written} to {job.output}")
+
+
+# ---------------------------------------------------------------------- entry
+def _split_sweeps(overrides: list[str]) -> list[list[str]]:
+    """Cartesian product of comma-separated override values (Hydra's basic sweep syntax)."""
+    choices = []
+    for o in overrides:
+        key, eq, value = o.partition("=")
+        if eq and "," in value and not value.strip().startswith("["):
+            choices.append([f"{key}={v}" for v in value.split(",")])
+        else:
+            choices.append([o])
+    return [list(c) for c in itertools.product(*choices)]
+
+
+def _is_path(value: str) -> bool:
+    return "/" in value or value.endswith((".yaml", ".yml"))
+
+
+def _rewrite_structure_paths(overrides: list[str]) -> list[str]:
+    """``structure=path/to/file.yaml`` -> ``structure_file=...`` (a shipped name stays a group choice)."""
     out = []
-    for ep in range(episodes):
-        site.reset(seed + ep)
-        while not (site.terminated or site.truncated):
-            site.step(policy(site.action_mask()))
-        out.append(site.episode_metrics())
+    for o in overrides:
+        key, eq, value = o.partition("=")
+        out.append(f"structure_file={value}" if key == "structure" and eq and _is_path(value) else o)
     return out
 
 
-def _summary(rows: list[dict[str, float]]) -> dict[str, float]:
-    tct = np.array([r["tct"] for r in rows if r["success"]])
-    ec = np.array([r["energy"] for r in rows])
-    return {
-        "episodes": len(rows),
-        "tct_mean": float(tct.mean()) if tct.size else float("nan"),
-        "tct_std": float(tct.std(ddof=1)) if tct.size > 1 else 0.0,
-        "ec_mean": float(ec.mean()),
-        "ec_std": float(ec.std(ddof=1)) if ec.size > 1 else 0.0,
-        "sr": 100.0 * float(np.mean([r["success"] for r in rows])),
-    }
+def _check_group_choice(overrides: list[str]) -> None:
+    for o in overrides:
+        key, _, value = o.partition("=")
+        if key in GROUPS and value not in _group_options(key):
+            tail = "; or a path to a .yaml file" if key == "structure" else ""
+            raise UsageError(f"{key}: {value!r} unknown (allowed: {', '.join(_group_options(key))}{tail})")
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    cfg = load_scenario(args.env)
-    site = Site(cfg)
-    out = Path(args.output)
-    if out.exists() and any(out.iterdir()) and not args.overwrite:
-        print(f"output: {out} exists and is not empty (pass --overwrite to replace its files)", file=sys.stderr)
-        return 2
-    out.mkdir(parents=True, exist_ok=True)
-    rows = _run_episodes(site, args.episodes, args.seed)
-    summary = {"method": "random", "env": cfg.name, **_summary(rows)}
-    (out / "metrics.json").write_text(json.dumps({"summary": summary, "episodes": rows}, indent=2))
-    frames = write_episode_gif(site, RandomPolicy(args.seed), out / "episode.gif", seed=args.seed)
-    print(f"| method | TCT (s, successful) | EC (J) | SR (%) |\n|---|---|---|---|")
-    print(
-        f"| random | {summary['tct_mean']:.1f} ± {summary['tct_std']:.1f} | "
-        f"{summary['ec_mean']:.0f} ± {summary['ec_std']:.0f} | {summary['sr']:.1f} |"
-    )
-    print(f"{cfg.name}: {args.episodes} episodes; wrote {out / 'metrics.json'} and {out / 'episode.gif'} ({frames} frames)")
-    return 0
+def _compose(overrides: list[str]) -> DictConfig:
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
+        try:
+            return compose(config_name="config", overrides=overrides)
+        except (HydraException, OmegaConfBaseException) as exc:
+            first = str(exc).strip().splitlines()[0]
+            raise UsageError(f"bad override: {first}") from None
 
 
-def cmd_render(args: argparse.Namespace) -> int:
-    site = Site(load_scenario(args.env))
-    frames = write_episode_gif(site, RandomPolicy(args.seed), args.output, seed=args.seed)
-    print(f"wrote {args.output} ({frames} frames)")
-    return 0
+def validate_command_line(command: str, overrides: list[str], multirun: bool) -> None:
+    """Compose and validate every run of a command line before Hydra starts any of them."""
+    runs = _split_sweeps(overrides) if multirun else [overrides]
+    for i, run in enumerate(runs):
+        _check_group_choice(run)
+        build_job(command, _compose(run), job_num=i if multirun else None)
+
+
+def _hydra_entry(command: str) -> None:
+    import hydra
+
+    @hydra.main(version_base=None, config_path=str(CONFIG_DIR), config_name="config")
+    def task(cfg: DictConfig) -> None:
+        hc = HydraConfig.get()
+        num = hc.job.num if hc.mode.name == "MULTIRUN" else None
+        try:
+            job = build_job(command, cfg, job_num=num)
+        except (UsageError, ConfigError, StructureError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            raise SystemExit(2) from None
+        run_job(job)
+
+    task()
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="arl", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="evaluate the random legal policy and write an episode GIF")
-    run.add_argument("--env", default="site10x100", help="scenario name or YAML path")
-    run.add_argument("--episodes", type=int, default=5)
-    run.add_argument("--seed", type=int, default=0)
-    run.add_argument("--output", default="outputs/run")
-    run.add_argument("--overwrite", action="store_true")
-    run.set_defaults(fn=cmd_run)
-    render = sub.add_parser("render", help="write a GIF of one episode of the random policy")
-    render.add_argument("--env", default="site10x100")
-    render.add_argument("--seed", type=int, default=0)
-    render.add_argument("--output", default="episode.gif")
-    render.set_defaults(fn=cmd_render)
-    args = parser.parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] not in COMMANDS:
+        print(f"usage: arl {{{','.join(COMMANDS)}}} [-m] [key=value ...]\n\n{__doc__}", file=sys.stderr)
+        return 2
+    command, rest = argv[0], argv[1:]
+    multirun = any(a in ("-m", "--multirun") for a in rest)
+    rest = _rewrite_structure_paths(rest)
+    overrides = [a for a in rest if not a.startswith("-")]
     try:
-        return args.fn(args)
-    except (ConfigError, StructureError) as exc:
+        validate_command_line(command, overrides, multirun)
+    except (UsageError, ConfigError, StructureError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    sys.argv = [f"arl {command}", *rest]
+    _hydra_entry(command)
+    return 0
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ class RobotConfig:
     max_speed: float = 1.5  # speed limit (m/s)
     max_accel: float = 1.0  # acceleration limit of the velocity controller (m/s^2)
     battery_capacity: float = 6000.0  # usable battery energy (J)
-    reach: float = 3.0  # horizontal reach of the placing arm from the placing pose (m)
+    reach: float = 2.1  # horizontal reach of the placing arm from the placing pose (m)
     battery_reserve: float = 0.05  # fraction of capacity a task must leave to reach a charger
 
 
@@ -46,6 +46,7 @@ class SiteLayoutConfig:
     size: float = 24.0  # side of the square site (m)
     n_depots: int = 4  # block depots, spread along the site edges
     depot_capacity: int = 1  # robots a depot serves at once; the rest queue
+    depot_supply: str = "all"  # which depots stock a block: all | nearest (one, by carry path)
     n_chargers: int = 4  # chargers, in the site corners first
     charger_capacity: int = 2  # robots a charger serves at once
     charge_power: float = 200.0  # charging rate (W)
@@ -177,6 +178,7 @@ _RULES: dict[str, str] = {
 }
 _CHOICES: dict[str, tuple[str, ...]] = {
     "decision.offer": ("eta", "priority", "mixed"),
+    "site.depot_supply": ("all", "nearest"),
     "decision.tie_break": ("eta", "index"),
     "reward.credit": ("team", "individual"),
 }
@@ -270,6 +272,7 @@ def load_scenario(name_or_config: str | Path | Mapping[str, Any] | SiteConfig, *
         data = yaml.safe_load(path.read_text()) or {}
         if not isinstance(data, Mapping):
             raise ConfigError(f"env: scenario file {path} must hold a mapping")
+        data = {k: v for k, v in data.items() if k != "defaults"}  # Hydra's schema line
         cfg = SiteConfig()
     _apply(cfg, data, "env")
     _apply(cfg, overrides, "env")

@@ -71,7 +71,8 @@ class SiteLayout:
     chargers: np.ndarray  # (n_chargers, 2)
     depot_pose_dist: np.ndarray  # (n_depots, n_poses) path length depot -> pose (m)
     best_pose: np.ndarray  # (n_depots, n_blocks) best reachable pose for a block from a depot
-    carry_dist: np.ndarray  # (n_depots, n_blocks) path length depot -> best pose (m)
+    carry_dist: np.ndarray  # (n_depots, n_blocks) path length depot -> best pose (m); inf if not stocked
+    supply: np.ndarray  # (n_depots, n_blocks) bool: the depot stocks the block
     pose_charger_dist: np.ndarray  # (n_poses,) path length from a pose to its nearest charger (m)
 
     def path(self, start: np.ndarray, goal: np.ndarray) -> list[np.ndarray]:
@@ -167,6 +168,7 @@ def build_layout(cfg: SiteConfig, structure: Structure) -> SiteLayout:
         best_pose=np.zeros((n_dep, structure.n_blocks), dtype=np.int64),
         carry_dist=np.zeros((n_dep, structure.n_blocks)),
         pose_charger_dist=np.zeros(len(poses)),
+        supply=np.ones((n_dep, structure.n_blocks), dtype=bool),
     )
     for d in range(n_dep):
         for p in range(len(poses)):
@@ -174,6 +176,11 @@ def build_layout(cfg: SiteConfig, structure: Structure) -> SiteLayout:
     masked = np.where(pose_reach[None, :, :], layout.depot_pose_dist[:, None, :], np.inf)
     layout.best_pose[:] = masked.argmin(axis=2)
     layout.carry_dist[:] = masked.min(axis=2)
+    if cfg.site.depot_supply == "nearest":
+        straight = np.linalg.norm(depots[:, None, :] - block_xy[None, :, :], axis=-1)
+        stocked = np.lexsort((straight, np.round(layout.carry_dist, 6)), axis=0)[0]
+        layout.supply[:] = np.arange(n_dep)[:, None] == stocked[None, :]
+        layout.carry_dist[~layout.supply] = np.inf
     for p in range(len(poses)):
         layout.pose_charger_dist[p] = min(layout.path_length(poses[p], c) for c in chargers)
     return layout

@@ -13,6 +13,7 @@ import imageio.v2 as imageio
 import numpy as np
 from PIL import Image, ImageDraw
 
+from .core import EnvCore, Transition
 from .site import Site, Status
 
 _STATUS_COLOURS = {
@@ -77,22 +78,20 @@ def render_site(site: Site, size: int = 480) -> np.ndarray:
 
 
 def write_episode_gif(
-    site: Site,
-    policy: Callable[[np.ndarray], np.ndarray],
+    core: EnvCore,
+    choose: Callable[[Transition], np.ndarray],
     path: str | Path,
     seed: int = 0,
     fps: int = 8,
     max_frames: int = 2000,
 ) -> int:
-    """Run one episode with ``policy(action_mask) -> actions`` and write it as a GIF.
-
-    Returns the number of frames written (one per decision epoch plus the first).
-    """
-    site.reset(seed)
-    frames = [render_site(site)]
-    while not (site.terminated or site.truncated) and len(frames) < max_frames:
-        site.step(policy(site.action_mask()))
-        frames.append(render_site(site))
+    """Run one episode, ``choose(transition) -> actions`` at every decision epoch, and write it as
+    a GIF. Returns the number of frames written (one per decision epoch plus the first)."""
+    tr = core.reset(seed)
+    frames = [render_site(core.site)]
+    while not (tr.terminated or tr.truncated) and len(frames) < max_frames:
+        tr = core.step(choose(tr))
+        frames.append(render_site(core.site))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     imageio.mimsave(path, frames, duration=1.0 / fps, loop=0)

@@ -77,7 +77,8 @@ def _lookup(*codes: int) -> np.ndarray:
 
 MOVING = _lookup(Status.TO_DEPOT, Status.TO_SITE, Status.TO_CHARGER)
 DOWN = _lookup(Status.FAILED, Status.DEAD)
-BUSY = ~_lookup(Status.IDLE, Status.WAITING, Status.FAILED, Status.DEAD)
+WORKING = _lookup(Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING, Status.TO_SITE, Status.PLACING)
+IDLING = _lookup(Status.IDLE, Status.WAITING)
 EVENT_NAMES = ("tasks_completed", "elapsed", "progress", "team_progress", "energy", "conflicts")
 
 
@@ -123,15 +124,19 @@ class Site:
     def completion_lower_bound(self) -> float:
         """A simple lower bound on completion time (s), used to fix the episode time limit.
 
-        The largest of: (1) total per-block work -- shortest carry from any depot at full speed,
-        picking, placing and lifting -- shared perfectly among all robots; (2) depot throughput,
-        every pick served by all depot slots in parallel; (3) the tallest column, built in sequence.
+        The largest of: (1) total per-block work -- shortest carry from a depot that stocks the
+        block, at full speed, picking, placing and lifting -- shared perfectly among all robots;
+        (2) depot throughput: all picks spread evenly over the depots, or the picks only one depot
+        stocks, whichever is larger, served on all of a depot's slots in parallel;
+        (3) the tallest column, built in sequence.
         """
         cfg, lay = self.cfg, self.layout
         handling = cfg.task.pick_time + cfg.task.place_time + self.block_z * cfg.task.lift_time_per_layer
         per_block = lay.carry_dist.min(axis=0) / cfg.robot.max_speed + handling
         work = per_block.sum() / self.n
-        depot = self.n_blocks * cfg.task.pick_time / (cfg.site.n_depots * cfg.site.depot_capacity)
+        only_here = lay.supply & (lay.supply.sum(axis=0) == 1)[None, :]
+        picks = max(self.n_blocks / cfg.site.n_depots, float(only_here.sum(axis=1).max()))
+        depot = picks * cfg.task.pick_time / cfg.site.depot_capacity
         chain = np.bincount(self.block_column, weights=per_block).max()
         return float(max(work, depot, chain))
 
@@ -173,7 +178,8 @@ class Site:
         self.side_sign = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
         self.paths: list[list[np.ndarray]] = [[] for _ in range(n)]
         self.cmd_vel = np.zeros((n, 2))
-        self.busy_time = np.zeros(n)
+        self.work_time = np.zeros(n)  # on a task: fetching, queueing at a depot, carrying, placing
+        self.idle_time = np.zeros(n)  # waiting for or without a task
         self.down_time = np.zeros(n)
         self.total_conflicts = 0
         self.invalid_actions = 0
@@ -508,7 +514,8 @@ class Site:
         charging = status == Status.CHARGING
         if charging.any():
             self.battery += charging * (cfg.site.charge_power * h)
-        self.busy_time += BUSY[status] * h
+        self.work_time += WORKING[status] * h
+        self.idle_time += IDLING[status] * h
         self.down_time += down * h
         if self.battery.min() <= 0.0 or charging.any():
             self._check_battery()
@@ -792,7 +799,8 @@ class Site:
             "blocks_total": float(self.n_blocks),
             "conflicts": float(self.total_conflicts),
             "invalid_actions": float(self.invalid_actions),
-            "utilization": float((self.busy_time / alive_time).mean()),
+            "utilization": float((self.work_time / alive_time).mean()),
+            "idle_fraction": float((self.idle_time / alive_time).mean()),
             "downtime_share": float((self.down_time / max(self.time, _EPS)).mean()),
             "time_limit": self.time_limit,
         }

@@ -6,7 +6,7 @@ os.environ.setdefault("WANDB_SILENT", "true")
 import numpy as np
 import pytest
 
-from arl.algos.random_policy import RandomPolicy
+from arl.algos.baselines.random import random_legal
 from arl.envs.config import load_scenario
 from arl.envs.site import Site
 
@@ -18,11 +18,11 @@ def small_site() -> Site:
 
 def run_random(site: Site, seed: int = 0, max_steps: int = 10_000, check=None) -> int:
     """Run one random-policy episode, calling ``check(site)`` after every step; return steps."""
-    policy = RandomPolicy(seed)
+    rng = np.random.default_rng(seed)
     site.reset(seed)
     steps = 0
     while not (site.terminated or site.truncated) and steps < max_steps:
-        site.step(policy(site.action_mask()))
+        site.step(random_legal(site.action_mask(), rng))
         steps += 1
         if check is not None:
             check(site)

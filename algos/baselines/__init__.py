@@ -1,0 +1,1 @@
+"""Rule-based allocation baselines: random, greedy, PTQ, centralized planner, auction."""

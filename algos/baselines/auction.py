@@ -1,0 +1,55 @@
+"""``auction``: a sequential single-item auction among the deciding robots (a market baseline).
+
+In each round every deciding robot without a task bids its lowest estimated completion time over
+the offered tasks not yet sold; the lowest bid heard wins that task. Rounds repeat until no bids
+remain. It is decentralized: there is no planner, but bids travel over the same unreliable network,
+so each bid is lost with probability ``faults.comm_dropout`` (a robot whose bid is lost sits the
+round out; a round in which every bid is lost ends the auction and the rest wait). Information used:
+each robot's own offers, estimates and battery, and the bids it hears.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..base import DecisionContext, Policy, default_actions, takes_tasks
+
+
+@dataclass
+class AuctionConfig:
+    recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # go recharge when the battery is below this share
+
+
+class AuctionPolicy(Policy):
+    def __init__(self, cfg: AuctionConfig | None = None) -> None:
+        self.cfg = cfg or AuctionConfig()
+        self.rng = np.random.default_rng(0)
+
+    def reset(self, site, seed: int) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, ctx: DecisionContext) -> np.ndarray:
+        site = ctx.site
+        actions = default_actions(ctx, self.cfg.recharge_below)
+        bidders = set(np.flatnonzero(takes_tasks(ctx, self.cfg.recharge_below)).tolist())
+        eta = np.where(ctx.action_mask[:, : site.k], site.offer_eta, np.inf)
+        sold: set[int] = set()
+        dropout = site.cfg.faults.comm_dropout
+        while bidders:
+            bids = []
+            for r in sorted(bidders):
+                open_slots = [k for k in range(site.k) if np.isfinite(eta[r, k]) and int(site.offers[r, k]) not in sold]
+                if not open_slots:
+                    continue
+                best = min(open_slots, key=lambda k: eta[r, k])
+                if self.rng.random() >= dropout:
+                    bids.append((eta[r, best], r, best))
+            if not bids:
+                break
+            _, winner, slot = min(bids)
+            actions[winner] = slot
+            sold.add(int(site.offers[winner, slot]))
+            bidders.discard(winner)
+        return actions

@@ -1,0 +1,72 @@
+"""``planner``: a centralized planner that solves a minimum-cost assignment at decision events.
+
+A central process with the global state replans whenever robots need a decision (and at most once
+every ``replan_interval`` simulated seconds; robots that decide in between wait). It assigns the
+deciding robots to the open tasks offered to them with ``scipy.optimize.linear_sum_assignment`` over
+each robot's estimated completion time (travel to the best depot, expected depot queueing, carrying,
+picking, placing and lifting). It is a single point of failure: each robot receives its assignment
+with probability ``1 - faults.comm_dropout`` and otherwise waits for the next plan. The wall time of
+every solve is measured. Information used: every robot's offers, estimates and battery.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from ..base import DecisionContext, Policy, default_actions, slot_of, takes_tasks
+
+_UNREACHABLE = 1e9
+
+
+@dataclass
+class PlannerConfig:
+    replan_interval: float = 0.0  # shortest simulated time between two replannings (s)
+    recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # send a robot to recharge below this battery share
+
+
+class PlannerPolicy(Policy):
+    needs_state = True
+
+    def __init__(self, cfg: PlannerConfig | None = None) -> None:
+        self.cfg = cfg or PlannerConfig()
+        self.reset(None, 0)
+
+    def reset(self, site, seed: int) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.last_plan = -np.inf
+        self.solve_s: list[float] = []
+
+    def act(self, ctx: DecisionContext) -> np.ndarray:
+        site = ctx.site
+        actions = default_actions(ctx, self.cfg.recharge_below)
+        robots = np.flatnonzero(takes_tasks(ctx, self.cfg.recharge_below))
+        if not robots.size:
+            return actions
+        if site.time - self.last_plan < self.cfg.replan_interval:
+            actions[robots] = site.WAIT
+            return actions
+        start = time.perf_counter()
+        valid = ctx.action_mask[robots, : site.k]
+        tasks = np.unique(site.offers[robots][valid])
+        cost = np.full((len(robots), len(tasks)), _UNREACHABLE)
+        rows, slots = np.nonzero(valid)
+        cols = np.searchsorted(tasks, site.offers[robots[rows], slots])
+        cost[rows, cols] = site.offer_eta[robots[rows], slots]
+        assigned_rows, assigned_cols = linear_sum_assignment(cost)
+        self.solve_s.append(time.perf_counter() - start)
+        self.last_plan = site.time
+        heard = self.rng.random(len(assigned_rows)) >= site.cfg.faults.comm_dropout
+        for i, j, ok in zip(assigned_rows, assigned_cols, heard):
+            if cost[i, j] >= _UNREACHABLE:
+                continue
+            r = int(robots[i])
+            actions[r] = slot_of(site, r, int(tasks[j])) if ok else site.WAIT
+        return actions
+
+    def stats(self) -> dict[str, float]:
+        solves = np.array(self.solve_s) if self.solve_s else np.zeros(1)
+        return {"replans": float(len(self.solve_s)), "solve_ms": 1000 * float(solves.mean())}

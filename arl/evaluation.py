@@ -1,0 +1,170 @@
+"""One evaluation harness for every method: same scenarios, same episode seeds, same metrics.
+
+Episode ``i`` of an evaluation with ``eval.seed = s`` always uses seed ``episode_seeds(s, n)[i]``
+for the site (structure layout, spawn positions, fault draws, broadcast losses, sensor noise) and a
+separate derived seed for the policy's own randomness, so every method sees exactly the same
+episodes. TCT is reported two ways: over successful episodes only (``tct_*``), and censored
+(``tct_censored_*``), where a failed episode counts at the time limit.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+from tqdm import tqdm
+
+from .algos.base import DecisionContext, Policy
+from .envs.config import SiteConfig
+from .envs.core import EnvCore
+from .stats import censored_tct, mean_std_ci
+
+EPISODE_FIELDS = (
+    "method",
+    "episode",
+    "seed",
+    "success",
+    "tct",
+    "time",
+    "time_limit",
+    "energy",
+    "blocks_placed",
+    "blocks_total",
+    "conflicts",
+    "invalid_actions",
+    "idle_fraction",
+    "utilization",
+    "downtime_share",
+    "decisions",
+    "decision_ms",
+)
+
+
+def episode_seeds(seed: int, episodes: int) -> list[int]:
+    """The site seeds of an evaluation: a fixed function of ``eval.seed``."""
+    return [int(s) for s in np.random.SeedSequence([seed, 0xA11]).generate_state(episodes)]
+
+
+def policy_seed(site_seed: int) -> int:
+    """The policy's own seed for an episode, derived from (and distinct from) the site seed."""
+    return int(np.random.SeedSequence([site_seed, 0xB0B]).generate_state(1)[0])
+
+
+@dataclass
+class Evaluation:
+    """Per-episode rows and the summary of one method on one scenario."""
+
+    method: str
+    rows: list[dict] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        col = lambda k: [r[k] for r in self.rows]  # noqa: E731
+        out: dict = {"method": self.method, "episodes": len(self.rows)}
+        ok = [r["tct"] for r in self.rows if r["success"]]
+        for name, values in (
+            ("tct", ok),
+            ("tct_censored", censored_tct(col("tct"), col("success"), col("time_limit"))),
+            ("ec", col("energy")),
+            ("conflicts", col("conflicts")),
+            ("idle_fraction", col("idle_fraction")),
+            ("utilization", col("utilization")),
+            ("decision_ms", col("decision_ms")),
+        ):
+            m, s, h = mean_std_ci(values)
+            out.update({f"{name}_mean": m, f"{name}_std": s, f"{name}_ci95": h})
+        out["sr"] = 100.0 * float(np.mean(col("success"))) if self.rows else float("nan")
+        out["blocks_placed_mean"] = float(np.mean(col("blocks_placed"))) if self.rows else float("nan")
+        extra = [k for k in (self.rows[0] if self.rows else {}) if k.startswith("policy_")]
+        for k in extra:
+            out[f"{k}_mean"] = float(np.mean(col(k)))
+        return out
+
+
+def run_episode(core: EnvCore, policy: Policy, seed: int) -> dict:
+    """Play one episode; return its metrics row."""
+    tr = core.reset(seed)
+    site = core.site
+    policy.reset(site, policy_seed(seed))
+    act_s, decisions = 0.0, 0
+    while not (tr.terminated or tr.truncated):
+        ctx = DecisionContext(site=site, observation=tr.observation, action_mask=tr.action_mask)
+        start = time.perf_counter()
+        actions = policy.act(ctx)
+        act_s += time.perf_counter() - start
+        decisions += int(site.needs_decision.sum())
+        tr = core.step(actions)
+    m = site.episode_metrics()
+    row = {k: m[k] for k in EPISODE_FIELDS if k in m}
+    row.update(
+        {
+            "seed": seed,
+            "decisions": decisions,
+            "decision_ms": 1000 * act_s / max(decisions, 1),
+        }
+    )
+    row.update({f"policy_{k}": v for k, v in policy.stats().items()})
+    return row
+
+
+def evaluate(
+    cfg: SiteConfig,
+    method: str,
+    make_policy: Callable[[], Policy],
+    episodes: int,
+    seed: int,
+    progress: bool = True,
+) -> Evaluation:
+    """Run ``episodes`` episodes of one method on one scenario."""
+    core = EnvCore(cfg)
+    policy = make_policy()
+    result = Evaluation(method)
+    seeds = episode_seeds(seed, episodes)
+    for i, s in enumerate(tqdm(seeds, desc=f"{method} on {cfg.name}", disable=not progress, leave=False)):
+        row = run_episode(core, policy, s)
+        result.rows.append({"method": method, "episode": i, **row})
+    return result
+
+
+def _fmt(mean: float, std: float) -> str:
+    return "n/a" if np.isnan(mean) else f"{mean:.1f} ± {std:.1f}"
+
+
+def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
+    """Table-1-style markdown: TCT (successful episodes and censored), EC, SR, decision time."""
+    lines = [
+        f"Scenario `{scenario}`, {summaries[0]['episodes'] if summaries else 0} episodes per method "
+        "(mean ± std; ±CI is the 95% t interval of the mean).",
+        "TCT (s) is over successful episodes; censored TCT counts failed episodes at the time limit.",
+        "",
+        "| method | TCT (s) | censored TCT (s) | EC (kJ) | SR (%) | conflicts | decision (ms) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for s in summaries:
+        lines.append(
+            f"| {s['method']} | {_fmt(s['tct_mean'], s['tct_std'])} (±{s['tct_ci95']:.1f}) "
+            f"| {_fmt(s['tct_censored_mean'], s['tct_censored_std'])} "
+            f"| {_fmt(s['ec_mean'] / 1000, s['ec_std'] / 1000)} (±{s['ec_ci95'] / 1000:.2f}) "
+            f"| {s['sr']:.1f} | {s['conflicts_mean']:.1f} | {s['decision_ms_mean']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def write_results(out: Path, evaluations: Sequence[Evaluation], scenario: str) -> dict:
+    """Write ``metrics.json`` (per-method summaries), ``episodes.csv`` and ``table.md``."""
+    out.mkdir(parents=True, exist_ok=True)
+    summaries = [e.summary() for e in evaluations]
+    (out / "metrics.json").write_text(json.dumps({"scenario": scenario, "methods": summaries}, indent=2))
+    rows = [r for e in evaluations for r in e.rows]
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with open(out / "episodes.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(rows)
+    table = markdown_table(summaries, scenario)
+    (out / "table.md").write_text(table + "\n")
+    return {"summaries": summaries, "table": table}

@@ -1,0 +1,3 @@
+# random baseline (algos/baselines/random.py)
+name: random
+

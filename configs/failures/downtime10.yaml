@@ -1,0 +1,11 @@
+# Each robot is down 10% of the time on average (breakdowns with mean repair time 20 s).
+defaults:
+  - failures_schema  # name + the fault fields of envs/config.py FaultConfig, typed
+  - _self_
+
+name: downtime10
+downtime_fraction: 0.1
+mean_repair_time: 20.0
+permanent_fraction: 0.0
+comm_dropout: 0.0
+sensor_noise: 0.0

@@ -1,0 +1,11 @@
+# No faults.
+defaults:
+  - failures_schema  # name + the fault fields of envs/config.py FaultConfig, typed
+  - _self_
+
+name: none
+downtime_fraction: 0.0
+mean_repair_time: 20.0
+permanent_fraction: 0.0
+comm_dropout: 0.0
+sensor_noise: 0.0
