@@ -17,7 +17,7 @@ $(VENV)/.installed: pyproject.toml
 install: $(VENV)/.installed
 
 run: $(VENV)/.installed
-	WANDB_MODE=offline $(BIN)/arl run --env site10x100 --episodes 5 --output outputs/run --overwrite
+	WANDB_MODE=offline $(BIN)/arl benchmark env=site10x100 eval.episodes=20 output=outputs/benchmark overwrite=true
 
 test: $(VENV)/.installed
 	WANDB_MODE=disabled $(BIN)/python -m pytest -n 2 tests

@@ -85,14 +85,14 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - env=site_small
-    - structure_file=/tmp/pytest-of-root/pytest-6/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
+    - structure_file=/tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
     - eval.episodes=1
     - eval.seed=0,1
-    - output=/tmp/pytest-of-root/pytest-6/popen-gw1/test_structure_by_path_and_mul0/multi
+    - output=/tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/multi
   job:
     name: cli
     chdir: false
-    override_dirname: env=site_small,eval.episodes=1,eval.seed=0,1,output=/tmp/pytest-of-root/pytest-6/popen-gw1/test_structure_by_path_and_mul0/multi,structure_file=/tmp/pytest-of-root/pytest-6/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
+    override_dirname: env=site_small,eval.episodes=1,eval.seed=0,1,output=/tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/multi,structure_file=/tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
     id: ???
     num: ???
     config_name: config
@@ -205,7 +205,7 @@ failures:
   comm_dropout: 0.0
   sensor_noise: 0.0
   name: none
-structure_file: /tmp/pytest-of-root/pytest-6/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
+structure_file: /tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
 algos:
 - ptq
 - planner
@@ -216,5 +216,5 @@ eval:
   episodes: 1
   seed: 0
   progress: true
-output: /tmp/pytest-of-root/pytest-6/popen-gw1/test_structure_by_path_and_mul0/multi
+output: /tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/multi
 overwrite: false

@@ -78,6 +78,11 @@ class SiteLayout:
     def path(self, start: np.ndarray, goal: np.ndarray) -> list[np.ndarray]:
         """Shortest waypoint list from ``start`` to ``goal`` around the keep-out box (goal last)."""
         hx, hy = self.keepout
+        if abs(start[0]) < hx and abs(start[1]) < hy:  # pushed into the keep-out band: step out first
+            out = start.copy()
+            axis = 0 if hx - abs(start[0]) < hy - abs(start[1]) else 1
+            out[axis] = np.copysign((hx, hy)[axis] + _CORNER_MARGIN, start[axis] if start[axis] != 0 else 1.0)
+            return [out, *self.path(out, goal)]
         if not _segment_hits_box(start, goal, hx - 1e-6, hy - 1e-6):
             return [goal]
         cx, cy = hx + _CORNER_MARGIN, hy + _CORNER_MARGIN

@@ -33,6 +33,7 @@ _SIDESTEP_TIME = 1.0
 _SIDESTEP_ANGLE = math.radians(60)
 _POSE_STALL_TIME = 2.0  # stalled this long near its pose, a robot places from where it is
 _POSE_NEAR = 1.2  # (m)
+_ERRAND_TIMEOUT = 30.0  # stalled this long (s) on one errand, a robot gives it up
 _WAYPOINT_RADIUS = 0.3  # intermediate waypoints count as passed within this distance (m)
 _EPS = 1e-9
 _MIN_SUBSTEP = 0.1  # shortest physics substep, as a share of physics.dt
@@ -114,6 +115,9 @@ class Site:
         self.block_column = np.array([columns.setdefault((x, y), len(columns)) for x, y, _ in s.cells.tolist()])
         self.column_xy = np.zeros((len(columns), 2))
         self.column_xy[self.block_column] = self.layout.block_xy
+        # lifting a block raises its centre of mass from the ground to its place: m g (z + 1/2) b
+        centre = self.layout.block_height - self.structure.block_size / 2
+        self.lift_energy = self.structure.block_mass * cfg.energy.gravity * centre / cfg.energy.lift_efficiency
         self.time_limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
         self.substeps = 0  # physics substeps taken over the Site's lifetime (for benchmarks)
         self._flags = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
@@ -174,6 +178,8 @@ class Site:
         self.has_more = np.zeros(n, dtype=bool)
         self.stall_time = np.zeros(n)
         self.pose_stall = np.zeros(n)
+        self.errand_stall = np.zeros(n)  # stalled seconds on the current errand
+        self.gave_up = 0
         self.sidestep_until = np.full(n, -np.inf)
         self.side_sign = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
         self.paths: list[list[np.ndarray]] = [[] for _ in range(n)]
@@ -209,6 +215,11 @@ class Site:
             wall = pymunk.Segment(self.space.static_body, a, b, 0.05)
             wall.friction = 0.0
             self.space.add(wall)
+        nx, ny = self.structure.footprint
+        fx, fy = nx * self.structure.block_size / 2, ny * self.structure.block_size / 2
+        fence = pymunk.Poly(self.space.static_body, [(-fx, -fy), (fx, -fy), (fx, fy), (-fx, fy)])
+        fence.friction = 0.0
+        self.space.add(fence)
         positions = self._spawn_positions()
         self.bodies = []
         for xy in positions:
@@ -294,7 +305,7 @@ class Site:
         mask[~deciding, self.CONTINUE] = True
         cap = self.cfg.robot.battery_capacity
         critical = self.battery < self._critical_energy()
-        mask[deciding, : self.k] = self.offer_valid[deciding] & ~critical[deciding, None]
+        mask[deciding, : self.k] = self.offer_valid[deciding]
         mask[deciding, self.WAIT] = ~critical[deciding]
         mask[deciding, self.RECHARGE] = self.battery[deciding] < 0.98 * cap
         stuck = deciding & ~mask.any(axis=1)
@@ -337,7 +348,7 @@ class Site:
         g, m, mb = e.gravity, cfg.robot.mass, self.structure.block_mass
         roll = e.rolling_coeff * g * (m * dist[depot] + (m + mb) * carry[depot, cols]) / e.drive_efficiency
         kinetic = (m + (m + mb)) * v * v / 2 / e.drive_efficiency
-        lift = mb * g * lay.block_height[tasks] / e.lift_efficiency
+        lift = self.lift_energy[tasks]
         pose = lay.best_pose[depot, tasks]
         home = self._charger_energy(lay.pose_charger_dist[pose])
         need = roll + kinetic + lift + e.idle_power * eta + home + cfg.robot.battery_reserve * cfg.robot.battery_capacity
@@ -361,8 +372,10 @@ class Site:
         mode = self.cfg.decision.offer
         n_prio = {"priority": k, "eta": 0, "mixed": (k + 1) // 2}[mode]
         place_xy = self.layout.block_xy[avail]
-        dist_all = np.linalg.norm(self.pos[deciding, None, :] - place_xy[None], axis=-1)
-        for i, r in enumerate(deciding):
+        up = ~DOWN[self.status]
+        dist_all = np.linalg.norm(self.pos[:, None, :] - place_xy[None], axis=-1)
+        critical = self.battery < self._critical_energy()
+        for r in deciding:
             eta, depot, need = self.task_estimates(r, avail)
             chosen = list(range(min(n_prio, len(avail))))  # avail is sorted by priority already
             for j in np.argsort(eta, kind="stable"):
@@ -375,9 +388,9 @@ class Site:
             self.offers[r, :m] = avail[sel]
             self.offer_depot[r, :m] = depot[sel]
             self.offer_eta[r, :m] = eta[sel]
-            self.offer_valid[r, :m] = need[sel] <= self.battery[r]
-            closer = (dist_all[:, sel] < dist_all[i, sel][None]).sum(axis=0)
-            self.offer_contention[r, :m] = closer
+            self.offer_valid[r, :m] = (need[sel] <= self.battery[r]) & ~critical[r]
+            closer = (dist_all[:, sel] < dist_all[r, sel][None]) & up[:, None]
+            self.offer_contention[r, :m] = closer.sum(axis=0)
 
     # ------------------------------------------------------------------ step
     def _zero_events(self) -> dict[str, np.ndarray]:
@@ -461,6 +474,7 @@ class Site:
         self._set_waypoint(r)
         self.stall_time[r] = 0.0
         self.pose_stall[r] = 0.0
+        self.errand_stall[r] = 0.0
 
     def _set_waypoint(self, r: int) -> None:
         path = self.paths[r]
@@ -480,14 +494,18 @@ class Site:
             if moving.any():
                 h = min(dt, limit - self.time)
                 # pymunk's overlap correction scales with 1/h: never step it for a sliver of time
-                if h >= _MIN_SUBSTEP * dt:
+                stepped = h >= _MIN_SUBSTEP * dt
+                if stepped:
                     self._physics_substep(h, moving)
                 else:
                     self._accrue(h)
+                self.time += h
+                if stepped:
+                    self._check_arrivals(moving & MOVING[self.status])
             else:
                 h = max(min(self._next_event_time(), t_end) - self.time, 0.0)
                 self._accrue(h)
-            self.time += h
+                self.time += h
             self._process_timers()
             if (self.status == Status.IDLE).any():
                 break
@@ -569,16 +587,34 @@ class Site:
         stalled = moving & (actual2 < (_STALL_SPEED * np.maximum(speed, 0.25)) ** 2)
         self.stall_time = (self.stall_time + h) * stalled
         self.pose_stall = (self.pose_stall + h) * stalled
+        self.errand_stall += h * stalled
         start_side = self.stall_time > _STALL_TIME
         if start_side.any():
-            self.sidestep_until[start_side] = self.time + h + _SIDESTEP_TIME
+            self.sidestep_until[start_side] = self.time + _SIDESTEP_TIME
             self.stall_time[start_side] = 0.0
+
+    def _check_arrivals(self, moving: np.ndarray) -> None:
+        """Robots that reached their goal start their next phase; robots stalled on one errand for
+        ``_ERRAND_TIMEOUT`` s give it up (the task became impossible) and need a decision."""
         to_goal = self.goal - self.pos
         goal_dist = np.sqrt((to_goal * to_goal).sum(axis=1))
         arrived = moving & (goal_dist <= self.goal_radius)
-        arrived |= (self.status == Status.TO_SITE) & (self.pose_stall >= _POSE_STALL_TIME) & (goal_dist <= _POSE_NEAR)
+        placing = moving & (self.status == Status.TO_SITE)
+        arrived |= placing & (self.pose_stall >= _POSE_STALL_TIME) & (goal_dist <= _POSE_NEAR)
+        if (arrived & placing).any():  # the arm must reach the block from where the robot stands
+            gap = np.linalg.norm(self.layout.block_xy[np.maximum(self.task, 0)] - self.pos, axis=1)
+            arrived &= ~placing | (gap <= self.cfg.robot.reach)
         for r in np.flatnonzero(arrived):
             self._arrive(int(r))
+        for r in np.flatnonzero(moving & ~arrived & (self.errand_stall > _ERRAND_TIMEOUT)):
+            self._give_up(int(r))
+
+    def _give_up(self, r: int) -> None:
+        self._release_task(r)
+        if self.charger[r] >= 0:
+            self._leave_charger(r)
+        self._stop(r, Status.IDLE)
+        self.gave_up += 1
 
     def _arrive(self, r: int) -> None:
         st = self.status[r]
@@ -591,7 +627,12 @@ class Site:
         else:
             self._stop(r, Status.PLACING)
             task = self.cfg.task
-            self.timer_end[r] = self.time + task.place_time + self.block_z[self.task[r]] * task.lift_time_per_layer
+            t = self.task[r]
+            self.timer_end[r] = self.time + task.place_time + self.block_z[t] * task.lift_time_per_layer
+            lift = self.lift_energy[t]
+            self.energy[r, 2] += lift
+            self.battery[r] -= lift
+            self._check_battery()
 
     def _stop(self, r: int, status: int) -> None:
         self.status[r] = status
@@ -650,9 +691,6 @@ class Site:
     def _finish_place(self, r: int) -> None:
         cfg = self.cfg
         t = int(self.task[r])
-        lift = self.structure.block_mass * cfg.energy.gravity * self.layout.block_height[t] / cfg.energy.lift_efficiency
-        self.energy[r, 2] += lift
-        self.battery[r] -= lift
         self.block_state[t] = BlockState.PLACED
         self.n_placed += 1
         self.layer_placed[self.block_z[t]] += 1
@@ -799,6 +837,7 @@ class Site:
             "blocks_total": float(self.n_blocks),
             "conflicts": float(self.total_conflicts),
             "invalid_actions": float(self.invalid_actions),
+            "gave_up": float(self.gave_up),
             "utilization": float((self.work_time / alive_time).mean()),
             "idle_fraction": float((self.idle_time / alive_time).mean()),
             "downtime_share": float((self.down_time / max(self.time, _EPS)).mean()),

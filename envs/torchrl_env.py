@@ -10,6 +10,7 @@ sub-env index and its episode count, so runs are reproducible for any B.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -167,8 +168,16 @@ class ConstructionTorchEnv(EnvBase):
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         actions = tensordict.get((GROUP, ACTION)).reshape(len(self.cores), self.n_agents).cpu().numpy()
-        self._last = [core.step(actions[i]) for i, core in enumerate(self.cores)]
+        self._last = [
+            self._idle(last) if last.terminated or last.truncated else core.step(actions[i])
+            for i, (core, last) in enumerate(zip(self.cores, self._last))
+        ]
         return self._pack(self._last, with_reward=True)
+
+    @staticmethod
+    def _idle(last: Transition) -> Transition:
+        """A finished sub-env stepped before its reset stays as it is, with zero reward and events."""
+        return replace(last, reward=np.zeros_like(last.reward), events={k: np.zeros_like(v) for k, v in last.events.items()})
 
     def _set_seed(self, seed: int | None) -> None:
         self._base_seed = 0 if seed is None else int(seed)

@@ -7,7 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from arl.envs.config import load_scenario
-from arl.envs.site import DOWN, BlockState, Site
+from arl.envs.site import DOWN, BlockState, Site, Status
 from arl.envs.structure import structure_from_dict
 
 
@@ -42,6 +42,8 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
     site.reset(seed)
     rng = np.random.default_rng(seed)
     cap = cfg.robot.battery_capacity
+    r = cfg.robot.radius
+    fence = np.array(structure.footprint) * structure.block_size / 2
     placed_before = site.block_state == BlockState.PLACED
     energy_before = site.energy.sum()
     steps = 0
@@ -49,6 +51,8 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
         mask = site.action_mask()
         assert mask.any(axis=1).all()
         down_before = DOWN[site.status].copy()
+        dead_before = site.status == Status.DEAD
+        placing_before = site.status == Status.PLACING
         pos_before = site.pos.copy()
         site.step(np.where(mask, rng.random(mask.shape), -1.0).argmax(1))
         steps += 1
@@ -67,6 +71,13 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
         still_down = down_before & DOWN[site.status]
         assert np.allclose(site.pos[still_down], pos_before[still_down]), "a failed robot moved"
         assert site.terminated == (site.n_placed == site.n_blocks)
+        assert (site.status[dead_before] == Status.DEAD).all(), "a dead robot came back"
+        inside = (np.abs(site.pos[:, 0]) < fence[0] + r - 0.05) & (np.abs(site.pos[:, 1]) < fence[1] + r - 0.05)
+        assert not inside.any(), "a robot overlaps the structure"
+        placing = (site.status == Status.PLACING) & ~placing_before
+        if placing.any():  # checked when placing starts; robots nearby may nudge a placer a little
+            gap = np.linalg.norm(site.layout.block_xy[site.task[placing]] - site.pos[placing], axis=1)
+            assert (gap <= cfg.robot.reach + 0.05).all(), "placed from beyond reach"
         bodies = np.array([tuple(b.position) for b in site.bodies])  # down robots keep their place
         assert np.allclose(bodies, site.pos), "robot state and pymunk bodies disagree"
         assert tuple(site.space.static_body.velocity) == (0.0, 0.0), "walls and blocks were set in motion"

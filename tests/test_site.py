@@ -19,7 +19,8 @@ def test_random_episode_completes_with_consistent_accounting(small_site):
     assert small_site.terminated and m["success"] == 1.0 and steps > 0
     assert m["energy"] == pytest.approx(m["energy_motion"] + m["energy_idle"] + m["energy_lift"])
     s = small_site.structure
-    lift = (s.block_mass * 9.81 * small_site.layout.block_height / small_site.cfg.energy.lift_efficiency).sum()
+    centre = small_site.layout.block_height - s.block_size / 2
+    lift = (s.block_mass * 9.81 * centre / small_site.cfg.energy.lift_efficiency).sum()
     assert m["energy_lift"] == pytest.approx(lift)
     assert m["tct"] == small_site.time < small_site.time_limit
 
@@ -170,3 +171,31 @@ def test_determinism_same_seed_same_trajectory():
     assert len(a) == len(b) and all(x[0] == y[0] and np.array_equal(x[1], y[1]) for x, y in zip(a, b))
     assert ma == pytest.approx(mb, nan_ok=True)
     assert len(a) != len(c) or any(not np.array_equal(x[1], y[1]) for x, y in zip(a, c))
+
+
+def test_timed_phases_last_their_configured_time():
+    site = Site(load_scenario("site10x100"))
+    task = site.cfg.task
+    entered = {}
+    durations = []
+
+    def check(s):
+        for r in range(s.n):
+            st = int(s.status[r])
+            if st == Status.PICKING and r not in entered:
+                entered[r] = s.time
+            elif st != Status.PICKING and r in entered:
+                durations.append(s.time - entered.pop(r))
+
+    orig = site._process_timers
+
+    def spy():
+        check(site)
+        orig()
+        check(site)
+
+    site._process_timers = spy
+    run_random(site, seed=0)
+    assert len(durations) > 50
+    assert min(durations) >= task.pick_time - 1e-6
+    assert max(durations) <= task.pick_time + site.cfg.physics.dt + 1e-6
