@@ -82,4 +82,4 @@ eval:
   seed: 0
   progress: false
 output: results/baselines/site10x100-downtime20
-overwrite: true
+overwrite: false
