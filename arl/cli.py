@@ -37,7 +37,7 @@ from .registry import ALGORITHMS, algorithm_config, make_policy
 
 CONFIG_DIR = SCENARIO_DIR.parent
 COMMANDS = ("evaluate", "benchmark", "render")
-GROUPS = ("env", "algo", "failures", "structure")
+GROUPS = ("env", "algo", "failures", "structure", "reward")
 
 
 @dataclass

@@ -5,6 +5,7 @@ defaults:
   - algo: ptq
   - failures: none
   - structure: null
+  - reward: hierarchical  # used by training (reward transforms); evaluation reports TCT/EC/SR
   - _self_
   - override hydra/job_logging: disabled
   - override hydra/hydra_logging: disabled

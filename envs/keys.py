@@ -27,3 +27,11 @@ AGENT_TRUNCATED = (GROUP, TRUNCATED)
 def event_key(name: str) -> tuple[str, str, str]:
     """TensorDict key of one per-robot event signal, e.g. ``("agents", "events", "energy")``."""
     return (GROUP, EVENTS, name)
+
+
+REWARD_TERMS = "reward_terms"
+
+
+def reward_term_key(name: str) -> tuple[str, str, str]:
+    """TensorDict key where a reward transform records its term, e.g. ``("agents", "reward_terms", "collaboration")``."""
+    return (GROUP, REWARD_TERMS, name)
