@@ -85,14 +85,14 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - env=site_small
-    - structure_file=/tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
+    - structure_file=/tmp/pytest-of-root/pytest-16/popen-gw0/test_structure_by_path_and_mul0/mine.yaml
     - eval.episodes=1
     - eval.seed=0,1
-    - output=/tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/multi
+    - output=/tmp/pytest-of-root/pytest-16/popen-gw0/test_structure_by_path_and_mul0/multi
   job:
     name: cli
     chdir: false
-    override_dirname: env=site_small,eval.episodes=1,eval.seed=0,1,output=/tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/multi,structure_file=/tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
+    override_dirname: env=site_small,eval.episodes=1,eval.seed=0,1,output=/tmp/pytest-of-root/pytest-16/popen-gw0/test_structure_by_path_and_mul0/multi,structure_file=/tmp/pytest-of-root/pytest-16/popen-gw0/test_structure_by_path_and_mul0/mine.yaml
     id: ???
     num: ???
     config_name: config
@@ -119,6 +119,7 @@ hydra:
       provider: schema
     output_dir: ???
     choices:
+      reward: hierarchical
       structure: null
       failures: none
       algo: ptq
@@ -205,7 +206,17 @@ failures:
   comm_dropout: 0.0
   sensor_noise: 0.0
   name: none
-structure_file: /tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
+reward:
+  name: hierarchical
+  terms:
+    task_completion:
+      tau: 1.0
+    time_efficiency:
+      k: 0.01
+    collaboration:
+      lam: 10.0
+      credit: team
+structure_file: /tmp/pytest-of-root/pytest-16/popen-gw0/test_structure_by_path_and_mul0/mine.yaml
 algos:
 - ptq
 - planner
@@ -216,5 +227,22 @@ eval:
   episodes: 1
   seed: 0
   progress: true
-output: /tmp/pytest-of-root/pytest-9/popen-gw1/test_structure_by_path_and_mul0/multi
+seed: 0
+checkpoint: null
+resume: null
+train:
+  n_envs: 8
+  steps_per_env: 32
+  iterations: 100
+  eval_every: 25
+  eval_episodes: 5
+  eval_seed: 10000
+  checkpoint_every: 25
+  progress: true
+logger:
+  csv: true
+  wandb:
+    mode: offline
+    project: arl-dta
+output: /tmp/pytest-of-root/pytest-16/popen-gw0/test_structure_by_path_and_mul0/multi
 overwrite: false

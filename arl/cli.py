@@ -1,9 +1,11 @@
-"""The ``arl`` command line (Hydra): ``arl evaluate``, ``arl benchmark``, ``arl render``.
+"""The ``arl`` command line (Hydra): ``arl train``, ``arl evaluate``, ``arl benchmark``, ``arl render``.
 
     arl evaluate algo=ptq env=site10x100 failures=downtime20 eval.episodes=20 eval.seed=0 output=DIR
     arl benchmark env=site10x100 'algos=[ptq,planner,auction,greedy,random]'
     arl render algo=planner env=site10x100 output=episode.gif
     arl evaluate -m eval.seed=0,1,2
+    arl train algo=iql env=site10x100 reward=hierarchical seed=0 [resume=RUN_DIR]
+    arl evaluate algo=iql checkpoint=RUN_DIR/checkpoints/best.pt
 
 Every run is validated after composition: a bad name or value stops it with one line naming the
 full key and what is allowed, exit status 2, before anything is written. An existing, non-empty
@@ -12,6 +14,7 @@ output folder (or an existing GIF) is never written into unless ``overwrite=true
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import sys
 from dataclasses import dataclass
@@ -25,6 +28,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
+from torchrl.record.loggers import CSVLogger
 
 from .algos.base import DecisionContext
 from .envs.config import SCENARIO_DIR, ConfigError, FaultConfig, SiteConfig, load_scenario
@@ -33,10 +37,12 @@ from .envs.render import write_episode_gif
 from .envs.site import Site
 from .envs.structure import StructureError
 from .evaluation import evaluate, write_results
-from .registry import ALGORITHMS, algorithm_config, make_policy
+from .registry import ALGORITHMS, algorithm_config, check_field, make_policy
+from .train import Trainer, TrainConfig, TrainingError
+from .transforms import reward_transform
 
 CONFIG_DIR = SCENARIO_DIR.parent
-COMMANDS = ("evaluate", "benchmark", "render")
+COMMANDS = ("train", "evaluate", "benchmark", "render")
 GROUPS = ("env", "algo", "failures", "structure", "reward")
 
 
@@ -75,6 +81,10 @@ class Job:
     output: Path
     overwrite: bool
     config: DictConfig
+    checkpoint: Path | None = None
+    resume: Path | None = None
+    train: TrainConfig | None = None
+    reward_terms: dict[str, Any] | None = None
 
 
 def _group_options(group: str) -> list[str]:
@@ -135,8 +145,22 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
         params = _algo_params(cfg, name)
         algorithm_config(name, params, prefix="algo" if command != "benchmark" else f"algo/{name}")
         algos.append((name, params))
+    learned = [name for name, _ in algos if ALGORITHMS[name].learns]
+    checkpoint = Path(cfg.checkpoint) if cfg.checkpoint is not None else None
+    if command == "train":
+        if not learned:
+            learners = ", ".join(n for n, spec in ALGORITHMS.items() if spec.learns)
+            raise UsageError(f"algo: {names[0]!r} does not learn (arl train takes: {learners})")
+    elif learned:
+        if checkpoint is None:
+            raise UsageError(f"checkpoint: required for the learned algorithm {learned[0]!r} (a .pt file from arl train)")
+        if len(learned) > 1:
+            raise UsageError(f"algos: one checkpoint can serve only one learned algorithm, got {', '.join(learned)}")
+        make_policy(learned[0], dict(algos[[n for n, _ in algos].index(learned[0])][1]), checkpoint, site)
     episodes = _int(cfg.eval.episodes, "eval.episodes", 1)
     seed = _int(cfg.eval.seed, "eval.seed", 0)
+    if command == "train":
+        return _train_job(cfg, site, algos[0], job_num)
     output = Path(cfg.output) if cfg.output is not None else _default_output(command, cfg)
     if job_num is not None and cfg.output is not None:
         output = output / str(job_num) if command != "render" else output.with_name(f"{output.stem}-{job_num}{output.suffix}")
@@ -147,15 +171,88 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
             raise UsageError(f"output: {output} exists (pass overwrite=true to replace it)")
         if command != "render" and output.is_dir() and any(output.iterdir()):
             raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true to write into it)")
-    return Job(command, site, algos, episodes, seed, bool(cfg.eval.progress), output, cfg.overwrite, cfg)
+    return Job(command, site, algos, episodes, seed, bool(cfg.eval.progress), output, cfg.overwrite, cfg, checkpoint)
+
+
+def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]], job_num: int | None) -> Job:
+    fields = {f.name: f for f in dataclasses.fields(TrainConfig)}
+    values = {"seed": _int(cfg.seed, "seed", 0)}
+    for key, value in OmegaConf.to_container(cfg.train, resolve=True).items():
+        if key not in fields:
+            raise UsageError(f"train.{key}: unknown field (allowed: {', '.join(k for k in fields if k != 'seed')})")
+        values[key] = check_field(value, fields[key], f"train.{key}")
+    train_cfg = TrainConfig(**values)
+    terms = OmegaConf.to_container(cfg.reward.terms, resolve=True)
+    try:
+        reward_transform(terms)
+    except ConfigError as exc:
+        raise UsageError(str(exc)) from None
+    mode = cfg.logger.wandb.mode
+    if mode not in ("offline", "online", "disabled"):
+        raise UsageError(f"logger.wandb.mode: {mode!r} not allowed (allowed: offline, online, disabled)")
+    resume = Path(cfg.resume) if cfg.resume is not None else None
+    if resume is not None:
+        if not (resume / "checkpoints" / "last.pt").is_file():
+            raise UsageError(f"resume: {resume / 'checkpoints' / 'last.pt'} not found (give the folder of an arl train run)")
+        output = resume
+    else:
+        tail = f"{algo[0]}-{site.name}-{cfg.reward.name}-seed{train_cfg.seed}"
+        output = Path(cfg.output) if cfg.output is not None else Path("outputs") / "train" / tail
+        if job_num is not None and cfg.output is not None:
+            output = output / str(job_num)
+        if not cfg.overwrite and output.is_dir() and any(output.iterdir()):
+            raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true, or resume={output})")
+    return Job("train", site, [algo], train_cfg.eval_episodes, train_cfg.seed, train_cfg.progress, output, cfg.overwrite, cfg,
+               resume=resume, train=train_cfg, reward_terms=terms)
+
+
+def _loggers(job: Job) -> list:
+    loggers = [CSVLogger(exp_name="logs", log_dir=str(job.output))]
+    mode = job.config.logger.wandb.mode
+    if mode != "disabled":
+        from torchrl.record.loggers import WandbLogger
+
+        loggers.append(
+            WandbLogger(exp_name=job.output.name, offline=mode == "offline", save_dir=str(job.output), project=job.config.logger.wandb.project)
+        )
+    return loggers
+
+
+def run_train(job: Job) -> None:
+    """Train (or resume) a learning algorithm and report its final evaluation."""
+    name, params = job.algos[0]
+    job.output.mkdir(parents=True, exist_ok=True)
+    (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
+    trainer = Trainer(job.site, name, algorithm_config(name, params), job.reward_terms, job.train, job.output, _loggers(job))
+    if job.resume is not None:
+        trainer.load(job.resume / "checkpoints" / "last.pt")
+    try:
+        state = trainer.train()
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: checkpoint saved to {job.output / 'checkpoints' / 'last.pt'} (continue with resume={job.output})")
+        raise SystemExit(130) from None
+    except TrainingError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(1) from None
+    finally:
+        for logger in trainer.loggers:
+            if hasattr(logger, "experiment") and hasattr(logger.experiment, "finish"):
+                logger.experiment.finish()
+    print(
+        f"{name} on {job.site.name}: {state.iteration} iterations, {state.frames} frames, {state.wall_s:.0f} s; "
+        f"best evaluation censored TCT {state.best_score:.1f} s; checkpoints in {job.output / 'checkpoints'}"
+    )
 
 
 # ---------------------------------------------------------------------- commands
 def run_job(job: Job) -> None:
     """Carry out a validated job."""
+    if job.command == "train":
+        run_train(job)
+        return
     if job.command == "render":
         name, params = job.algos[0]
-        policy = make_policy(name, params)
+        policy = make_policy(name, params, job.checkpoint, job.site)
         core = EnvCore(job.site)
         policy.reset(core.site, job.seed)
         frames = write_episode_gif(
@@ -164,7 +261,7 @@ def run_job(job: Job) -> None:
         print(f"wrote {job.output} ({frames} frames, {name} on {job.site.name})")
         return
     evaluations = [
-        evaluate(job.site, name, lambda n=name, p=params: make_policy(n, p), job.episodes, job.seed, job.progress)
+        evaluate(job.site, name, lambda n=name, p=params: make_policy(n, p, job.checkpoint, job.site), job.episodes, job.seed, job.progress)
         for name, params in job.algos
     ]
     job.output.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,24 @@ eval:
   episodes: 20  # episodes per method; every method gets the same episode seeds
   seed: 0  # the episode seeds derive from it
   progress: true  # show a progress bar over episodes
-output: null  # output folder (render: GIF path); null picks one under outputs/
+seed: 0  # arl train: seeds the networks, exploration and the training episodes
+checkpoint: null  # evaluate / benchmark / render a learned algorithm (iql, iql_shared) from this file
+resume: null  # arl train: continue the run in this folder from its checkpoints/last.pt
+train:  # arl train (arl/train.py TrainConfig)
+  n_envs: 8  # sites stepped together: one policy call serves all their robots
+  steps_per_env: 32  # decision epochs per site per iteration (each iteration starts fresh episodes)
+  iterations: 100  # collection + update rounds
+  eval_every: 25  # iterations between evaluations through the harness
+  eval_episodes: 5  # episodes per evaluation
+  eval_seed: 10000  # harness seed of those evaluations (training episodes use other seeds)
+  checkpoint_every: 25  # iterations between checkpoints (and at the end, and on Ctrl-C)
+  progress: true
+logger:
+  csv: true  # always written: RUN/logs/scalars/<group>/<name>.csv
+  wandb:
+    mode: offline  # offline (no account or network needed) | online | disabled
+    project: arl-dta
+output: null  # output folder (render: GIF path; train: the run folder); null picks one under outputs/
 overwrite: false  # allow writing into an existing, non-empty output folder (or over a GIF)
 
 hydra:

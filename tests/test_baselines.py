@@ -6,15 +6,17 @@ from arl.envs.config import load_scenario
 from arl.evaluation import evaluate
 from arl.registry import ALGORITHMS, make_policy
 
+BASELINES = sorted(name for name, spec in ALGORITHMS.items() if not spec.learns)
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+
+@pytest.mark.parametrize("name", BASELINES)
 def test_every_baseline_completes_site_small(name):
     result = evaluate(load_scenario("site_small"), name, lambda: make_policy(name), episodes=3, seed=11, progress=False)
     assert all(r["success"] for r in result.rows), [r["blocks_placed"] for r in result.rows]
     assert all(r["invalid_actions"] == 0 for r in result.rows)
 
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+@pytest.mark.parametrize("name", BASELINES)
 def test_actions_are_legal_under_faults(name):
     from arl.envs.core import EnvCore
 

@@ -1,0 +1,101 @@
+"""``iql``: the paper's method -- one Deep Q-Network per robot, trained independently.
+
+Each robot's network maps its own observation to K + 3 action values (``MultiAgentMLP`` with
+``share_params=False``; ``iql_shared`` shares one network). ``QValueModule`` and ``EGreedyModule``
+honour the action mask, so neither the greedy nor the exploring policy ever picks an illegal
+action, and the TD(0) target's max runs over legal next actions only. ``DQNLoss`` with a target
+network (soft or hard updates) trains all robots' networks at once from one replay buffer; the loss
+of each robot depends only on its own transitions, which is what makes them independent learners.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torchrl.data import Composite
+from torchrl.modules import EGreedyModule, MultiAgentMLP, QValueModule
+from torchrl.objectives import DQNLoss, HardUpdate, SoftUpdate, ValueEstimators
+
+from ..envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSERVATION, AGENT_REWARD, AGENT_TERMINATED, GROUP
+
+ACTION_VALUE = (GROUP, "action_value")
+CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
+
+
+@dataclass
+class IQLConfig:
+    share_params: bool = False  # one network for all robots (iql_shared) instead of one each
+    depth: int = field(default=2, metadata={"range": (1, 8)})  # hidden layers
+    num_cells: int = field(default=128, metadata={"range": (4, 4096)})  # units per hidden layer
+    lr: float = field(default=1e-3, metadata={"range": (1e-7, 1.0)})  # Adam learning rate
+    gamma: float = field(default=0.95, metadata={"range": (0.0, 1.0)})  # discount per decision epoch
+    double_dqn: bool = True  # select the next action with the online network
+    target_update: str = field(default="soft", metadata={"choices": ("soft", "hard")})  # soft | hard target updates
+    tau: float = field(default=0.01, metadata={"range": (0.0, 1.0)})  # soft target update rate
+    hard_period: int = field(default=250, metadata={"range": (1, 10**9)})  # updates between hard copies
+    eps_init: float = field(default=1.0, metadata={"range": (0.0, 1.0)})  # initial exploration rate
+    eps_end: float = field(default=0.05, metadata={"range": (0.0, 1.0)})  # final exploration rate
+    eps_frames: int = field(default=20_000, metadata={"range": (1, 10**12)})  # frames to anneal over
+    batch_size: int = field(default=256, metadata={"range": (1, 10**7)})  # transitions per update
+    buffer_size: int = field(default=50_000, metadata={"range": (1, 10**9)})  # replay capacity
+    updates_per_batch: int = field(default=8, metadata={"range": (1, 10**6)})  # updates per collected batch
+    max_grad_norm: float = field(default=10.0, metadata={"range": (0.0, 1e9)})  # gradient clipping
+
+
+def build_qnet(cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int) -> TensorDictModule:
+    """The robots' Q-networks: observation -> action values, one MLP per robot unless shared."""
+    net = MultiAgentMLP(
+        n_agent_inputs=n_obs,
+        n_agent_outputs=n_actions,
+        n_agents=n_agents,
+        centralized=False,
+        share_params=cfg.share_params,
+        depth=cfg.depth,
+        num_cells=cfg.num_cells,
+    )
+    return TensorDictModule(net, in_keys=[AGENT_OBSERVATION], out_keys=[ACTION_VALUE])
+
+
+class IQL:
+    """Networks, exploration, loss and target updater of independent DQN learners for one env."""
+
+    learns = True
+    needs_state = False
+
+    def __init__(self, cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int, action_spec: Composite) -> None:
+        """``action_spec`` is the env's unbatched full action spec (group ``agents``)."""
+        self.cfg = cfg
+        self.qnet = build_qnet(cfg, n_agents, n_obs, n_actions)
+        self.policy = TensorDictSequential(
+            self.qnet,
+            QValueModule(
+                action_value_key=ACTION_VALUE,
+                out_keys=[AGENT_ACTION, ACTION_VALUE, CHOSEN_ACTION_VALUE],
+                spec=action_spec,
+                action_mask_key=AGENT_ACTION_MASK,
+            ),
+        )
+        self.exploration = EGreedyModule(
+            spec=action_spec,
+            eps_init=cfg.eps_init,
+            eps_end=cfg.eps_end,
+            annealing_num_steps=cfg.eps_frames,
+            action_key=AGENT_ACTION,
+            action_mask_key=AGENT_ACTION_MASK,
+        )
+        self.explore = TensorDictSequential(self.policy, self.exploration)
+        self.loss = DQNLoss(self.policy, delay_value=True, double_dqn=cfg.double_dqn, action_space=action_spec[AGENT_ACTION])
+        self.loss.set_keys(
+            action_value=ACTION_VALUE,
+            value=CHOSEN_ACTION_VALUE,
+            action=AGENT_ACTION,
+            reward=AGENT_REWARD,
+            done=AGENT_DONE,
+            terminated=AGENT_TERMINATED,
+        )
+        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
+        if cfg.target_update == "soft":
+            self.target = SoftUpdate(self.loss, tau=cfg.tau)
+        else:
+            self.target = HardUpdate(self.loss, value_network_update_interval=cfg.hard_period)
