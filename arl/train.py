@@ -5,7 +5,8 @@ One iteration collects ``train.steps_per_env`` decision epochs from each of ``tr
 runs ``updates_per_batch`` DQN updates. Every iteration starts fresh episodes
 (``reset_at_each_iter``), which is what makes a checkpoint at an iteration boundary complete:
 networks, target networks, optimizer, replay buffer, exploration state, RNG states, the env's
-episode counters and the run's counters. A resumed run therefore equals an uninterrupted one.
+episode counters and the run's counters (``last.pt``). A resumed run therefore equals an
+uninterrupted one. ``best.pt`` (best evaluation so far) holds only the policy, to ship and evaluate.
 Evaluation uses the one harness of ``arl.evaluation`` on seeds disjoint from the training seeds.
 """
 
@@ -110,27 +111,32 @@ class Trainer:
             "train_cfg": dataclasses.asdict(self.cfg),
         }
 
-    def save(self, path: Path) -> None:
-        """Write a complete, resumable checkpoint (atomically: a crash never leaves half a file)."""
+    def save(self, path: Path, full: bool = True) -> None:
+        """Write a checkpoint atomically (a crash never leaves half a file). ``full`` makes it
+        resumable; otherwise it holds only what evaluation needs (small enough to ship)."""
         path.parent.mkdir(parents=True, exist_ok=True)
-        blob = {
-            "meta": self.meta(),
-            "policy": self.algo.qnet.state_dict(),
+        blob = {"meta": self.meta(), "policy": self.algo.qnet.state_dict(), "state": dataclasses.asdict(self.state)}
+        if full:
+            blob.update(self._training_state())
+        tmp = path.with_suffix(".tmp")
+        torch.save(blob, tmp)
+        tmp.replace(path)
+
+    def _training_state(self) -> dict:
+        return {
             "loss": self.algo.loss.state_dict(),
             "exploration": self.algo.exploration.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "buffer": self.buffer.state_dict(),
             "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()},
             "episodes": self.env.base_env._episodes.copy(),
-            "state": dataclasses.asdict(self.state),
         }
-        tmp = path.with_suffix(".tmp")
-        torch.save(blob, tmp)
-        tmp.replace(path)
 
     def load(self, path: Path) -> None:
         """Restore everything :meth:`save` wrote; refuse a checkpoint of another configuration."""
         blob = read_checkpoint(path)
+        if "buffer" not in blob:
+            raise TrainingError(f"checkpoint {path}: holds only the policy; resume from checkpoints/last.pt")
         mine = self.meta()
         for key in ("algo", "algo_cfg", "n_agents", "n_obs", "n_actions", "site", "reward_terms"):
             if blob["meta"][key] != mine[key]:
@@ -222,7 +228,7 @@ class Trainer:
                     self.state.last_eval = summary["tct_censored_mean"]
                     if summary["tct_censored_mean"] < self.state.best_score:
                         self.state.best_score = summary["tct_censored_mean"]
-                        self.save(self.run_dir / "checkpoints" / "best.pt")
+                        self.save(self.run_dir / "checkpoints" / "best.pt", full=False)
                 self._log(metrics)
                 bar.update(1)
                 bar.set_postfix(
