@@ -57,13 +57,17 @@ def build_qnet(cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int) -> Ten
     return TensorDictModule(net, in_keys=[AGENT_OBSERVATION], out_keys=[ACTION_VALUE])
 
 
-class IQL:
-    """Networks, exploration, loss and target updater of independent DQN learners for one env."""
+class ValueLearner:
+    """Q-networks, masked greedy and exploring policies, loss and target updater for one env.
+
+    The hook surface is :meth:`make_loss`; everything else is shared by IQL, VDN and QMIX.
+    """
 
     learns = True
     needs_state = False
+    team_reward = False  # the loss reads a root (team) reward instead of per-robot rewards
 
-    def __init__(self, cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int, action_spec: Composite) -> None:
+    def __init__(self, cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int, action_spec: Composite, state_size: int) -> None:
         """``action_spec`` is the env's unbatched full action spec (group ``agents``)."""
         self.cfg = cfg
         self.qnet = build_qnet(cfg, n_agents, n_obs, n_actions)
@@ -85,8 +89,23 @@ class IQL:
             action_mask_key=AGENT_ACTION_MASK,
         )
         self.explore = TensorDictSequential(self.policy, self.exploration)
-        self.loss = DQNLoss(self.policy, delay_value=True, double_dqn=cfg.double_dqn, action_space=action_spec[AGENT_ACTION])
-        self.loss.set_keys(
+        self.loss = self.make_loss(action_spec[AGENT_ACTION], n_agents, state_size)
+        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
+        if cfg.target_update == "soft":
+            self.target = SoftUpdate(self.loss, tau=cfg.tau)
+        else:
+            self.target = HardUpdate(self.loss, value_network_update_interval=cfg.hard_period)
+
+    def make_loss(self, action_spec, n_agents: int, state_size: int):
+        raise NotImplementedError
+
+
+class IQL(ValueLearner):
+    """Independent DQN learners: each robot's TD loss on its own reward."""
+
+    def make_loss(self, action_spec, n_agents: int, state_size: int) -> DQNLoss:
+        loss = DQNLoss(self.policy, delay_value=True, double_dqn=self.cfg.double_dqn, action_space=action_spec)
+        loss.set_keys(
             action_value=ACTION_VALUE,
             value=CHOSEN_ACTION_VALUE,
             action=AGENT_ACTION,
@@ -94,8 +113,4 @@ class IQL:
             done=AGENT_DONE,
             terminated=AGENT_TERMINATED,
         )
-        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
-        if cfg.target_update == "soft":
-            self.target = SoftUpdate(self.loss, tau=cfg.tau)
-        else:
-            self.target = HardUpdate(self.loss, value_network_update_interval=cfg.hard_period)
+        return loss

@@ -14,7 +14,7 @@ from tensordict.nn import TensorDictModule
 
 from ..envs.config import ConfigError
 from .base import DecisionContext, Policy
-from .iql import IQLConfig, build_qnet
+from .iql import build_qnet
 
 
 class LearnedPolicy(Policy):
@@ -24,13 +24,13 @@ class LearnedPolicy(Policy):
         self.net = qnet.module
 
     @classmethod
-    def from_checkpoint(cls, path: str | Path, n_agents: int, n_obs: int, n_actions: int) -> "LearnedPolicy":
+    def from_checkpoint(cls, path: str | Path, config_cls: type, n_agents: int, n_obs: int, n_actions: int) -> "LearnedPolicy":
         """Rebuild the networks a checkpoint was trained with; check they fit this env."""
         from ..train import read_checkpoint
 
         blob = read_checkpoint(path)
         meta = blob["meta"]
-        cfg = IQLConfig(**meta["algo_cfg"])
+        cfg = config_cls(**meta["algo_cfg"])
         if meta["n_obs"] != n_obs or meta["n_actions"] != n_actions:
             raise ConfigError(
                 f"checkpoint: {path} was trained with {meta['n_obs']} observations and {meta['n_actions']} actions, "

@@ -14,7 +14,8 @@ from .algos.baselines.greedy import GreedyConfig, GreedyPolicy
 from .algos.baselines.planner import PlannerConfig, PlannerPolicy
 from .algos.baselines.ptq import PTQConfig, PTQPolicy
 from .algos.baselines.random import RandomConfig, RandomPolicy
-from .algos.iql import IQLConfig
+from .algos.iql import IQL, IQLConfig
+from .algos.qmix import Mixer, MixerConfig
 from .algos.learned import LearnedPolicy
 from .envs.config import ConfigError, SiteConfig
 
@@ -26,6 +27,7 @@ class AlgorithmSpec:
     learns: bool = False  # trained by `arl train`; evaluated from a checkpoint
     needs_state: bool = False  # uses global information (centralized)
     defaults: tuple[tuple[str, Any], ...] = ()  # config values that define this variant
+    learner: type | None = None  # the training-time modules (networks, loss, target) of a learner
 
 
 ALGORITHMS: dict[str, AlgorithmSpec] = {
@@ -34,8 +36,10 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {
     "ptq": AlgorithmSpec(PTQPolicy, PTQConfig),
     "planner": AlgorithmSpec(PlannerPolicy, PlannerConfig, needs_state=True),
     "auction": AlgorithmSpec(AuctionPolicy, AuctionConfig),
-    "iql": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True),
-    "iql_shared": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", True),)),
+    "iql": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, learner=IQL),
+    "iql_shared": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", True),), learner=IQL),
+    "vdn": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, defaults=(("mixer", "vdn"),), learner=Mixer),
+    "qmix": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, needs_state=True, defaults=(("mixer", "qmix"),), learner=Mixer),
 }
 
 
@@ -89,4 +93,4 @@ def make_policy(
     from .envs.core import EnvCore
 
     core = EnvCore(site)
-    return LearnedPolicy.from_checkpoint(checkpoint, core.site.n, core.obs.size, core.site.n_actions)
+    return LearnedPolicy.from_checkpoint(checkpoint, spec.config, core.site.n, core.obs.size, core.site.n_actions)

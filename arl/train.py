@@ -27,12 +27,13 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.record.loggers import CSVLogger
 from tqdm import tqdm
 
-from .algos.iql import IQL, IQLConfig
+from .algos.iql import IQLConfig
 from .algos.learned import LearnedPolicy
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_REWARD, event_key
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
+from .registry import ALGORITHMS
 from .transforms import with_reward
 
 CHECKPOINT_VERSION = 1
@@ -84,11 +85,12 @@ class Trainer:
         torch.manual_seed(train_cfg.seed)
         np.random.seed(train_cfg.seed)
         random.seed(train_cfg.seed)
-        self.env = with_reward(ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,)), self.reward_terms)
+        learner = ALGORITHMS[algo_name].learner
+        self.env = with_reward(ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,)), self.reward_terms, team=learner.team_reward)
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
         base = self.env.base_env
-        n_obs, n_actions = base.cores[0].obs.size, base.cores[0].site.n_actions
-        self.algo = IQL(algo_cfg, base.n_agents, n_obs, n_actions, self.env.full_action_spec_unbatched)
+        core = base.cores[0]
+        self.algo = learner(algo_cfg, base.n_agents, core.obs.size, core.site.n_actions, self.env.full_action_spec_unbatched, core.obs.state_size)
         self.optimizer = torch.optim.Adam(self.algo.loss.parameters(), lr=algo_cfg.lr)
         self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(algo_cfg.buffer_size), batch_size=algo_cfg.batch_size)
         self.state = RunState()

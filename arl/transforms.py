@@ -17,7 +17,9 @@ from torchrl.envs import Compose, EnvBase, Transform, TransformedEnv
 
 from .envs import rewards
 from .envs.config import ConfigError
-from .envs.keys import AGENT_REWARD, GROUP, REWARD_TERMS, event_key, reward_term_key
+from .envs.keys import AGENT_REWARD, GROUP, REWARD, REWARD_TERMS, event_key, reward_term_key
+
+TEAM_REWARD = REWARD  # the root reward key
 
 
 class ZeroReward(Transform):
@@ -95,6 +97,21 @@ class EnergyPenalty(RewardTerm):
         super().__init__("energy", "energy", rewards.energy_penalty, mu)
 
 
+class TeamReward(Transform):
+    """Adds the root ``"reward"``: the mean of the robots' rewards (for VDN / QMIX team losses)."""
+
+    def __init__(self) -> None:
+        super().__init__(in_keys=[AGENT_REWARD], out_keys=[TEAM_REWARD])
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        next_tensordict.set(TEAM_REWARD, next_tensordict.get(AGENT_REWARD).mean(-2))
+        return next_tensordict
+
+    def transform_reward_spec(self, reward_spec: Composite) -> Composite:
+        reward_spec[TEAM_REWARD] = Unbounded(shape=(*reward_spec.shape, 1), device=reward_spec.device)
+        return reward_spec
+
+
 TERM_TYPES: dict[str, type[RewardTerm]] = {
     "task_completion": TaskCompletionReward,
     "time_efficiency": TimeEfficiencyReward,
@@ -118,6 +135,9 @@ def reward_transform(terms: Mapping[str, Mapping[str, Any]], prefix: str = "rewa
     return Compose(*parts)
 
 
-def with_reward(env: EnvBase, terms: Mapping[str, Mapping[str, Any]]) -> TransformedEnv:
-    """The env with its reward replaced by the given hierarchical terms."""
-    return TransformedEnv(env, reward_transform(terms))
+def with_reward(env: EnvBase, terms: Mapping[str, Mapping[str, Any]], team: bool = False) -> TransformedEnv:
+    """The env with its reward replaced by the given hierarchical terms (plus the root team reward)."""
+    transform = reward_transform(terms)
+    if team:
+        transform.append(TeamReward())
+    return TransformedEnv(env, transform)

@@ -8,7 +8,7 @@ import torch
 
 from arl.algos.iql import IQLConfig
 from arl.envs.config import ConfigError, load_scenario
-from arl.registry import make_policy
+from arl.registry import ALGORITHMS, algorithm_config, make_policy
 from arl.train import Trainer, TrainConfig, TrainingError
 
 PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
@@ -21,13 +21,19 @@ def trainer(run_dir, iterations=4, share=False, **algo):
     return Trainer(load_scenario("site_small"), "iql_shared" if share else "iql", cfg, PAPER, train, run_dir, loggers=[])
 
 
-@pytest.mark.parametrize("share", [False, True])
-def test_smoke_training_saves_best_and_last(tmp_path, share):
-    t = trainer(tmp_path, share=share)
+LEARNERS = sorted(name for name, spec in ALGORITHMS.items() if spec.learns)
+
+
+@pytest.mark.parametrize("name", LEARNERS)
+def test_smoke_training_of_every_learner_from_config(tmp_path, name):
+    params = {"eps_frames": 500, "batch_size": 32, "updates_per_batch": 2, "num_cells": 32}
+    train = TrainConfig(n_envs=2, steps_per_env=8, iterations=4, eval_every=2, eval_episodes=1, checkpoint_every=2, progress=False)
+    t = Trainer(load_scenario("site_small"), name, algorithm_config(name, params), PAPER, train, tmp_path, loggers=[])
     state = t.train()
     assert state.iteration == 4 and state.frames == 4 * 16 and state.updates == 8
     assert (tmp_path / "checkpoints" / "last.pt").is_file() and (tmp_path / "checkpoints" / "best.pt").is_file()
-    policy = make_policy("iql_shared" if share else "iql", {"share_params": share}, tmp_path / "checkpoints" / "last.pt", load_scenario("site_small"))
+    assert ALGORITHMS[name].needs_state == t.algo.needs_state
+    policy = make_policy(name, params, tmp_path / "checkpoints" / "best.pt", load_scenario("site_small"))
     assert policy.learns
 
 

@@ -84,3 +84,11 @@ def test_bad_terms():
         CollaborationReward(credit="everyone")
     assert repr(TaskCompletionReward(2.0)) == "TaskCompletionReward(task_completion: tasks_completed x 2.0)"
     assert TimeEfficiencyReward().weight == 0.01 and EnergyPenalty().weight == 1e-4
+
+
+def test_team_reward_is_the_mean_over_robots():
+    env = with_reward(arl.make_env("site_small", batch_size=(2,)), PAPER, team=True)
+    env.set_seed(0)
+    check_env_specs(env)
+    td = env.rollout(10)
+    assert torch.allclose(td["next", "reward"], td["next", *AGENT_REWARD].mean(-2))
