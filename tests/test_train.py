@@ -129,3 +129,12 @@ def test_cli_train_resume_and_evaluate_from_checkpoint(tmp_path):
     assert json.loads((out / "metrics.json").read_text())["methods"][0]["method"] == "iql"
     res = arl("train", *common, f"output={run}")
     assert res.returncode == 2 and "resume=" in res.stderr
+
+
+def test_state_ablation_trains_with_the_smaller_observation(tmp_path):
+    site = load_scenario("site_small", obs={"use_global": False, "broadcast_period": 20.0})
+    train = TrainConfig(n_envs=2, steps_per_env=8, iterations=2, eval_every=2, eval_episodes=1, progress=False)
+    t = Trainer(site, "iql", algorithm_config("iql", {"batch_size": 16}), PAPER, train, tmp_path, loggers=[])
+    full = Trainer(load_scenario("site_small"), "iql", algorithm_config("iql", {"batch_size": 16}), PAPER, train, tmp_path / "f", loggers=[])
+    assert t.meta()["n_obs"] == full.meta()["n_obs"] - full.env.base_env.cores[0].obs.global_size
+    assert t.train().iteration == 2
