@@ -61,6 +61,7 @@ class TrainConfig:
 class RunState:
     iteration: int = 0
     frames: int = 0
+    episodes: int = 0  # training episodes finished
     updates: int = 0
     best_score: float = math.inf  # lowest censored TCT seen in evaluation
     last_eval: float = math.nan  # censored TCT of the latest evaluation
@@ -222,6 +223,7 @@ class Trainer:
                 self.state.iteration += 1
                 self.state.wall_s = time.perf_counter() - start
                 metrics.update(self._collection_metrics(data))
+                self.state.episodes += int(metrics["train/episodes_done"])
                 metrics["train/epsilon"] = float(self.algo.exploration.eps)
                 metrics["train/frames_per_s"] = self.state.frames / max(self.state.wall_s, 1e-9)
                 if self.state.iteration % cfg.eval_every == 0 or self.state.iteration == cfg.iterations:
@@ -235,6 +237,7 @@ class Trainer:
                 bar.update(1)
                 bar.set_postfix(
                     frames=self.state.frames,
+                    episodes=self.state.episodes,
                     ret=f"{metrics['train/return_per_step']:.3f}",
                     eps=f"{metrics['train/epsilon']:.2f}",
                     fps=f"{metrics['train/frames_per_s']:.0f}",

@@ -1,7 +1,6 @@
 """Every notebook's code cells run top to bottom against the recorded results."""
 
 import json
-import os
 from pathlib import Path
 
 import pytest
