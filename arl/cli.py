@@ -37,6 +37,7 @@ from .envs.render import write_episode_gif
 from .envs.site import Site
 from .envs.structure import StructureError
 from .evaluation import evaluate, write_results
+from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, check_field, make_policy
 from .train import Trainer, TrainConfig, TrainingError
 from .transforms import reward_transform
@@ -229,6 +230,7 @@ def run_train(job: Job) -> None:
     try:
         state = trainer.train()
     except KeyboardInterrupt:
+        training_curves(job.output, job.output / "curves.png", title=f"{name} on {job.site.name}")
         print(f"\ninterrupted: checkpoint saved to {job.output / 'checkpoints' / 'last.pt'} (continue with resume={job.output})")
         raise SystemExit(130) from None
     except TrainingError as exc:
@@ -238,6 +240,7 @@ def run_train(job: Job) -> None:
         for logger in trainer.loggers:
             if hasattr(logger, "experiment") and hasattr(logger.experiment, "finish"):
                 logger.experiment.finish()
+    training_curves(job.output, job.output / "curves.png", title=f"{name} on {job.site.name}")
     print(
         f"{name} on {job.site.name}: {state.iteration} iterations, {state.frames} frames, {state.wall_s:.0f} s; "
         f"best evaluation censored TCT {state.best_score:.1f} s; checkpoints in {job.output / 'checkpoints'}"
@@ -268,7 +271,6 @@ def run_job(job: Job) -> None:
     (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
     result = write_results(job.output, evaluations, job.site.name)
     if job.command == "benchmark":
-        from .plots import bar_chart
 
         bar_chart(result["summaries"], job.output / "benchmark.png", title=f"{job.site.name}, failures={job.config.failures.name}")
     print(result["table"])

@@ -28,3 +28,34 @@ def bar_chart(summaries: Sequence[dict], path: Path, title: str = "") -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def _series(path: Path) -> tuple[list[float], list[float]]:
+    steps, values = [], []
+    if path.is_file():
+        for line in path.read_text().splitlines():
+            step, value = line.split(",")
+            steps.append(float(step))
+            values.append(float(value))
+    return steps, values
+
+
+def training_curves(run_dir: Path, path: Path, title: str = "") -> None:
+    """Training curves of a run folder's CSV logs: return per step, epsilon, evaluation TCT and EC."""
+    scalars = Path(run_dir) / "logs" / "scalars"
+    panels = [
+        ("train/return_per_step", "mean reward per robot and step"),
+        ("train/epsilon", "epsilon"),
+        ("eval/tct_censored", "evaluation TCT, censored (s)"),
+        ("eval/ec", "evaluation EC (J)"),
+    ]
+    fig, axes = plt.subplots(1, len(panels), figsize=(16, 3.4))
+    for ax, (name, label) in zip(axes, panels):
+        steps, values = _series(scalars / f"{name}.csv")
+        ax.plot(steps, values, marker="o" if name.startswith("eval") else None, markersize=3)
+        ax.set_title(label)
+        ax.set_xlabel("frames (site decision epochs)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -120,6 +120,7 @@ def test_cli_train_resume_and_evaluate_from_checkpoint(tmp_path):
     assert res.returncode == 0, res.stderr
     assert (run / "logs" / "scalars" / "train" / "loss.csv").is_file() and (run / "config.yaml").is_file()
     assert (run / "logs" / "scalars" / "reward" / "collaboration.csv").is_file()
+    assert (run / "curves.png").stat().st_size > 0
     res = arl("train", *common, "train.iterations=4", f"resume={run}")
     assert res.returncode == 0, res.stderr
     assert "4 iterations" in res.stdout
