@@ -9,11 +9,18 @@ documents exactly what it uses. The shared battery rule keeps that part identica
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..envs.site import Site
+
+
+@dataclass
+class BatteryRuleConfig:
+    """The battery rule every rule-based baseline shares (their configs extend this one)."""
+
+    recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # go recharge below this battery share
 
 
 @dataclass

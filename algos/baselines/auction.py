@@ -10,16 +10,16 @@ each robot's own offers, estimates and battery, and the bids it hears.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..base import DecisionContext, Policy, default_actions, takes_tasks
+from ..base import BatteryRuleConfig, DecisionContext, Policy, default_actions, takes_tasks
 
 
 @dataclass
-class AuctionConfig:
-    recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # go recharge when the battery is below this share
+class AuctionConfig(BatteryRuleConfig):
+    pass
 
 
 class AuctionPolicy(Policy):

@@ -7,16 +7,16 @@ the same task and the env's tie-break settles it (the loser decides again at onc
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..base import DecisionContext, Policy, default_actions, takes_tasks
+from ..base import BatteryRuleConfig, DecisionContext, Policy, default_actions, takes_tasks
 
 
 @dataclass
-class GreedyConfig:
-    recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # go recharge when the battery is below this share
+class GreedyConfig(BatteryRuleConfig):
+    pass
 
 
 class GreedyPolicy(Policy):

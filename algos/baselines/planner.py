@@ -12,20 +12,19 @@ every solve is measured. Information used: every robot's offers, estimates and b
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ..base import DecisionContext, Policy, default_actions, slot_of, takes_tasks
+from ..base import BatteryRuleConfig, DecisionContext, Policy, default_actions, slot_of, takes_tasks
 
 _UNREACHABLE = 1e9
 
 
 @dataclass
-class PlannerConfig:
+class PlannerConfig(BatteryRuleConfig):
     replan_interval: float = 0.0  # shortest simulated time between two replannings (s)
-    recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # send a robot to recharge below this battery share
 
 
 class PlannerPolicy(Policy):

@@ -9,16 +9,16 @@ Information used: the task priorities (the queue), each robot's own offers and b
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..base import DecisionContext, Policy, default_actions, takes_tasks
+from ..base import BatteryRuleConfig, DecisionContext, Policy, default_actions, takes_tasks
 
 
 @dataclass
-class PTQConfig:
-    recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # go recharge when the battery is below this share
+class PTQConfig(BatteryRuleConfig):
+    pass
 
 
 class PTQPolicy(Policy):
