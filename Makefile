@@ -17,7 +17,7 @@ $(VENV)/.installed: pyproject.toml
 install: $(VENV)/.installed
 
 run: $(VENV)/.installed
-	WANDB_MODE=offline $(BIN)/arl benchmark env=site10x100 eval.episodes=20 output=outputs/benchmark overwrite=true
+	WANDB_MODE=offline $(BIN)/arl benchmark env=site10x100 'algos=[iql,ptq,planner,auction,greedy,random]' checkpoint=results/iql_site10x100/checkpoints/best.pt eval.episodes=20 output=outputs/benchmark overwrite=true
 
 test: $(VENV)/.installed
 	WANDB_MODE=disabled $(BIN)/python -m pytest -n 2 tests

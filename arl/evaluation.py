@@ -37,6 +37,7 @@ EPISODE_FIELDS = (
     "blocks_total",
     "conflicts",
     "invalid_actions",
+    "gave_up",
     "idle_fraction",
     "utilization",
     "downtime_share",
