@@ -39,7 +39,7 @@ from .envs.structure import StructureError
 from .evaluation import evaluate, write_results
 from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, check_field, make_policy
-from .train import Trainer, TrainConfig, TrainingError
+from .train import Trainer, TrainConfig, TrainingError, last_checkpoint
 from .transforms import reward_transform
 
 CONFIG_DIR = SCENARIO_DIR.parent
@@ -157,7 +157,7 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
             raise UsageError(f"checkpoint: required for the learned algorithm {learned[0]!r} (a .pt file from arl train)")
         if len(learned) > 1:
             raise UsageError(f"algos: one checkpoint can serve only one learned algorithm, got {', '.join(learned)}")
-        make_policy(learned[0], dict(algos[[n for n, _ in algos].index(learned[0])][1]), checkpoint, site)
+        make_policy(learned[0], dict(algos)[learned[0]], checkpoint, site)
     episodes = _int(cfg.eval.episodes, "eval.episodes", 1)
     seed = _int(cfg.eval.seed, "eval.seed", 0)
     if command == "train":
@@ -193,8 +193,8 @@ def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any
         raise UsageError(f"logger.wandb.mode: {mode!r} not allowed (allowed: offline, online, disabled)")
     resume = Path(cfg.resume) if cfg.resume is not None else None
     if resume is not None:
-        if not (resume / "checkpoints" / "last.pt").is_file():
-            raise UsageError(f"resume: {resume / 'checkpoints' / 'last.pt'} not found (give the folder of an arl train run)")
+        if not last_checkpoint(resume).is_file():
+            raise UsageError(f"resume: {last_checkpoint(resume)} not found (give the folder of an arl train run)")
         output = resume
     else:
         tail = f"{algo[0]}-{site.name}-{cfg.reward.name}-seed{train_cfg.seed}"
@@ -226,12 +226,11 @@ def run_train(job: Job) -> None:
     (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
     trainer = Trainer(job.site, name, algorithm_config(name, params), job.reward_terms, job.train, job.output, _loggers(job))
     if job.resume is not None:
-        trainer.load(job.resume / "checkpoints" / "last.pt")
+        trainer.load(last_checkpoint(job.resume))
     try:
         state = trainer.train()
     except KeyboardInterrupt:
-        training_curves(job.output, job.output / "curves.png", title=f"{name} on {job.site.name}")
-        print(f"\ninterrupted: checkpoint saved to {job.output / 'checkpoints' / 'last.pt'} (continue with resume={job.output})")
+        print(f"\ninterrupted: checkpoint saved to {last_checkpoint(job.output)} (continue with resume={job.output})")
         raise SystemExit(130) from None
     except TrainingError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -240,7 +239,7 @@ def run_train(job: Job) -> None:
         for logger in trainer.loggers:
             if hasattr(logger, "experiment") and hasattr(logger.experiment, "finish"):
                 logger.experiment.finish()
-    training_curves(job.output, job.output / "curves.png", title=f"{name} on {job.site.name}")
+        training_curves(job.output, job.output / "curves.png", title=f"{name} on {job.site.name}")
     print(
         f"{name} on {job.site.name}: {state.iteration} iterations, {state.frames} frames, {state.wall_s:.0f} s; "
         f"best evaluation censored TCT {state.best_score:.1f} s; checkpoints in {job.output / 'checkpoints'}"

@@ -30,7 +30,7 @@ from tqdm import tqdm
 from .algos.iql import IQLConfig
 from .algos.learned import LearnedPolicy
 from .envs.config import ConfigError, SiteConfig, config_to_dict
-from .envs.keys import AGENT_REWARD, event_key
+from .envs.keys import AGENT_REWARD, event_key, reward_term_key
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
 from .registry import ALGORITHMS
@@ -244,25 +244,30 @@ class Trainer:
                     tct=f"{self.state.last_eval:.1f}",
                 )
                 if self.state.iteration % cfg.checkpoint_every == 0:
-                    self.save(self.run_dir / "checkpoints" / "last.pt")
+                    self.save(last_checkpoint(self.run_dir))
         except KeyboardInterrupt:
-            self.save(self.run_dir / "checkpoints" / "last.pt")
+            self.save(last_checkpoint(self.run_dir))
             raise
         finally:
             bar.close()
             collector.shutdown()
-        self.save(self.run_dir / "checkpoints" / "last.pt")
+        self.save(last_checkpoint(self.run_dir))
         return self.state
 
     def _collection_metrics(self, data) -> dict[str, float]:
         nxt = data.get("next")
         out = {"train/return_per_step": float(nxt.get(AGENT_REWARD).mean())}
         for name in self.reward_terms:
-            out[f"reward/{name}"] = float(nxt.get(("agents", "reward_terms", name)).mean())
+            out[f"reward/{name}"] = float(nxt.get(reward_term_key(name)).mean())
         done = nxt.get("done").squeeze(-1)
         out["train/episodes_done"] = float(done.sum())
         out["train/blocks_per_step"] = float(nxt.get(event_key("tasks_completed")).sum(-2).mean())
         return out
+
+
+def last_checkpoint(run_dir: str | Path) -> Path:
+    """The full, resumable checkpoint of a run folder."""
+    return Path(run_dir) / "checkpoints" / "last.pt"
 
 
 def read_checkpoint(path: str | Path) -> dict:

@@ -132,8 +132,8 @@ class ObservationBuilder:
         depot = np.where(offered, s.offer_depot, 0)
         pick = lay.depots[depot] - s.pos[:, None, :]
         place = lay.block_xy[safe] - s.pos[:, None, :]
-        n_avail = max(1, len(s.available_tasks()))
-        rank = np.searchsorted(s.available_tasks(), safe) / n_avail
+        avail = s.available_tasks()
+        rank = np.searchsorted(avail, safe) / max(1, len(avail))
         slots = np.stack(
             [
                 pick[..., 0] / self.half,

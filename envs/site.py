@@ -610,11 +610,16 @@ class Site:
             self._give_up(int(r))
 
     def _give_up(self, r: int) -> None:
+        self._abandon(r, Status.IDLE)
+        self.gave_up += 1
+
+    def _abandon(self, r: int, status: int) -> None:
+        """Drop whatever the robot was doing (its task reopens, its charger slot frees) and stop."""
         self._release_task(r)
         if self.charger[r] >= 0:
             self._leave_charger(r)
-        self._stop(r, Status.IDLE)
-        self.gave_up += 1
+        self._stop(r, status)
+        self.timer_end[r] = np.inf
 
     def _arrive(self, r: int) -> None:
         st = self.status[r]
@@ -689,7 +694,6 @@ class Site:
         self._serve_depot(d)
 
     def _finish_place(self, r: int) -> None:
-        cfg = self.cfg
         t = int(self.task[r])
         self.block_state[t] = BlockState.PLACED
         self.n_placed += 1
@@ -709,7 +713,6 @@ class Site:
         self.pose_users[self.pose[r]] -= 1
         self._unload(r)
         self.status[r] = Status.IDLE
-        self._check_battery()
 
     def _add_block_shape(self, t: int) -> None:
         half = self.structure.block_size / 2
@@ -753,11 +756,7 @@ class Site:
         if DOWN[self.status[r]]:  # a robot under repair that now fails for good
             self.status[r] = max(self.status[r], status)
             return
-        self._release_task(r)
-        if self.charger[r] >= 0:
-            self._leave_charger(r)
-        self._stop(r, status)
-        self.timer_end[r] = np.inf
+        self._abandon(r, status)
         self._freeze(r)
 
     def _freeze(self, r: int) -> None:
