@@ -85,14 +85,14 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - env=site_small
-    - structure_file=/tmp/pytest-of-root/pytest-24/popen-gw0/test_structure_by_path_and_mul0/mine.yaml
+    - structure_file=/tmp/pytest-of-root/pytest-32/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
     - eval.episodes=1
     - eval.seed=0,1
-    - output=/tmp/pytest-of-root/pytest-24/popen-gw0/test_structure_by_path_and_mul0/multi
+    - output=/tmp/pytest-of-root/pytest-32/popen-gw1/test_structure_by_path_and_mul0/multi
   job:
     name: cli
     chdir: false
-    override_dirname: env=site_small,eval.episodes=1,eval.seed=0,1,output=/tmp/pytest-of-root/pytest-24/popen-gw0/test_structure_by_path_and_mul0/multi,structure_file=/tmp/pytest-of-root/pytest-24/popen-gw0/test_structure_by_path_and_mul0/mine.yaml
+    override_dirname: env=site_small,eval.episodes=1,eval.seed=0,1,output=/tmp/pytest-of-root/pytest-32/popen-gw1/test_structure_by_path_and_mul0/multi,structure_file=/tmp/pytest-of-root/pytest-32/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
     id: ???
     num: ???
     config_name: config
@@ -216,7 +216,7 @@ reward:
     collaboration:
       lam: 10.0
       credit: team
-structure_file: /tmp/pytest-of-root/pytest-24/popen-gw0/test_structure_by_path_and_mul0/mine.yaml
+structure_file: /tmp/pytest-of-root/pytest-32/popen-gw1/test_structure_by_path_and_mul0/mine.yaml
 algos:
 - ptq
 - planner
@@ -244,5 +244,5 @@ logger:
   wandb:
     mode: offline
     project: arl-dta
-output: /tmp/pytest-of-root/pytest-24/popen-gw0/test_structure_by_path_and_mul0/multi
+output: /tmp/pytest-of-root/pytest-32/popen-gw1/test_structure_by_path_and_mul0/multi
 overwrite: false

@@ -1,54 +1,100 @@
-"""One site plus its observation builder and reward: the engine behind both env APIs."""
+"""B sites plus their observation builder and reward: the engine behind both env APIs.
+
+:class:`BatchCore` runs B sites of one scenario on a shared :class:`~arl.envs.store.SiteStore`,
+so a step of all of them is one lock-step physics pass and one vectorized observation pass (the
+TorchRL env with ``batch_size=(B,)``); :class:`EnvCore` is the same engine for one site (the
+PettingZoo env, the evaluation harness, rendering).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
+from .codes import EVENT_NAMES
 from .config import SiteConfig
 from .observation import ObservationBuilder
 from .rewards import hierarchical_reward
-from .site import EVENT_NAMES, Site
-from .structure import Structure
+from .site import Site, step_sites
+from .store import SiteStore
+from .structure import Structure, load_structure
 
 
 @dataclass
 class Transition:
-    """What one reset or step returns, as numpy arrays over robots."""
+    """What a reset or step returns, as numpy arrays over robots, with a leading site axis
+    (``(R, ...)``) from :class:`BatchCore` and without one from :class:`EnvCore`."""
 
     observation: np.ndarray  # (n, obs_size) float32
     action_mask: np.ndarray  # (n, n_actions) bool
     state: np.ndarray  # (state_size,) float32
     events: dict[str, np.ndarray]  # name -> (n,) float32
     reward: np.ndarray  # (n,) float32
-    terminated: bool
-    truncated: bool
+    terminated: bool | np.ndarray  # (R,) bool when batched
+    truncated: bool | np.ndarray
+
+    def row(self, i: int) -> Transition:
+        """Site ``i`` of a batched transition."""
+        return Transition(
+            observation=self.observation[i],
+            action_mask=self.action_mask[i],
+            state=self.state[i],
+            events={k: v[i] for k, v in self.events.items()},
+            reward=self.reward[i],
+            terminated=bool(self.terminated[i]),
+            truncated=bool(self.truncated[i]),
+        )
+
+
+class BatchCore:
+    """B sites of one scenario on one store, turned into observations, masks and rewards."""
+
+    def __init__(self, cfg: SiteConfig, structure: Structure | None = None, n_sites: int = 1) -> None:
+        self.cfg = cfg
+        self.store = SiteStore(cfg, structure if structure is not None else load_structure(cfg.structure), n_sites)
+        self.sites = [Site(cfg, store=self.store, row=b) for b in range(n_sites)]
+        self.obs = ObservationBuilder(self.store)
+
+    def _transition(self, rows: np.ndarray, events: list[dict[str, np.ndarray]]) -> Transition:
+        sites = [self.sites[b] for b in rows]
+        stacked = {k: np.stack([ev[k] for ev in events]) for k in EVENT_NAMES}
+        return Transition(
+            observation=self.obs.observe(rows),
+            action_mask=self.store.mask[rows],
+            state=self.obs.state(rows),
+            events={k: v.astype(np.float32) for k, v in stacked.items()},
+            reward=np.asarray(hierarchical_reward(stacked, self.cfg.reward), dtype=np.float32),
+            terminated=np.array([s.terminated for s in sites]),
+            truncated=np.array([s.truncated for s in sites]),
+        )
+
+    def reset(self, rows: Sequence[int] | np.ndarray, seeds: Sequence[int | None]) -> Transition:
+        """Start new episodes at ``rows`` with the given seeds."""
+        rows = np.asarray(rows, dtype=np.int64)
+        for b, seed in zip(rows, seeds):
+            self.sites[b].reset(seed)
+        zero = {k: np.zeros(self.cfg.n_robots) for k in EVENT_NAMES}
+        return self._transition(rows, [zero] * len(rows))
+
+    def step(self, rows: Sequence[int] | np.ndarray, actions: np.ndarray) -> Transition:
+        """Apply ``actions[i]`` (one per robot) at ``rows[i]`` and advance those sites together."""
+        rows = np.asarray(rows, dtype=np.int64)
+        return self._transition(rows, step_sites(self.store, rows, actions))
 
 
 class EnvCore:
-    """Runs a :class:`Site` and turns its state into observations, masks and rewards."""
+    """Runs one :class:`Site` and turns its state into observations, masks and rewards."""
 
     def __init__(self, cfg: SiteConfig, structure: Structure | None = None) -> None:
         self.cfg = cfg
-        self.site = Site(cfg, structure)
-        self.obs = ObservationBuilder(self.site)
-
-    def _transition(self, events: dict[str, np.ndarray]) -> Transition:
-        s = self.site
-        return Transition(
-            observation=self.obs.observe(),
-            action_mask=s.action_mask(),
-            state=self.obs.state(),
-            events={k: v.astype(np.float32) for k, v in events.items()},
-            reward=np.asarray(hierarchical_reward(events, self.cfg.reward), dtype=np.float32),
-            terminated=s.terminated,
-            truncated=s.truncated,
-        )
+        self.batch = BatchCore(cfg, structure, 1)
+        self.site = self.batch.sites[0]
+        self.obs = self.batch.obs
 
     def reset(self, seed: int | None = None) -> Transition:
-        self.site.reset(seed)
-        return self._transition({k: np.zeros(self.site.n) for k in EVENT_NAMES})
+        return self.batch.reset([0], [seed]).row(0)
 
     def step(self, actions: np.ndarray) -> Transition:
-        return self._transition(self.site.step(actions))
+        return self.batch.step([0], np.asarray(actions)[None]).row(0)

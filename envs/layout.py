@@ -58,6 +58,35 @@ def _segment_hits_box(p: np.ndarray, q: np.ndarray, hx: float, hy: float) -> boo
     return t1 - t0 > 1e-9
 
 
+def _hits_box(p: np.ndarray, q: np.ndarray, hx: float, hy: float) -> np.ndarray:
+    """Vectorized :func:`_segment_hits_box` over broadcast point arrays (..., 2)."""
+    p, q = np.broadcast_arrays(p, q)
+    d = q - p
+    t0 = np.zeros(p.shape[:-1])
+    t1 = np.ones(p.shape[:-1])
+    ok = np.ones(p.shape[:-1], dtype=bool)
+    for axis, h in ((0, hx), (1, hy)):
+        pc, dc = p[..., axis], d[..., axis]
+        for num, den in ((pc + h, -dc), (h - pc, dc)):
+            flat = np.abs(den) < 1e-12
+            ok &= ~(flat & (num <= 0))
+            t = num / np.where(flat, 1.0, den)
+            t0 = np.where(~flat & (den < 0), np.maximum(t0, t), t0)
+            t1 = np.where(~flat & (den >= 0), np.minimum(t1, t), t1)
+    return ok & (t1 - t0 > 1e-9)
+
+
+def vector_length(v: np.ndarray) -> np.ndarray:
+    """Euclidean length over the last axis, bit for bit as ``np.linalg.norm`` of one vector."""
+    return np.sqrt(np.vecdot(v, v))
+
+
+def _corners(hx: float, hy: float) -> np.ndarray:
+    """Detour waypoints just outside the keep-out box's corners, counter-clockwise."""
+    cx, cy = hx + _CORNER_MARGIN, hy + _CORNER_MARGIN
+    return np.array([(cx, cy), (-cx, cy), (-cx, -cy), (cx, -cy)])
+
+
 @dataclass
 class SiteLayout:
     """Static positions and cost tables of one scenario."""
@@ -85,9 +114,7 @@ class SiteLayout:
             return [out, *self.path(out, goal)]
         if not _segment_hits_box(start, goal, hx - 1e-6, hy - 1e-6):
             return [goal]
-        cx, cy = hx + _CORNER_MARGIN, hy + _CORNER_MARGIN
-        corners = [np.array(c) for c in ((cx, cy), (-cx, cy), (-cx, -cy), (cx, -cy))]
-        nodes = [start, *corners, goal]
+        nodes = [start, *_corners(hx, hy), goal]
         n = len(nodes)
         best = [math.inf] * n
         prev = [-1] * n
@@ -111,13 +138,37 @@ class SiteLayout:
             node = prev[node]
         return route[::-1]
 
-    def path_length(self, start: np.ndarray, goal: np.ndarray) -> float:
-        """Length of :meth:`path` (m)."""
-        point, total = start, 0.0
-        for wp in self.path(start, goal):
-            total += float(np.linalg.norm(wp - point))
-            point = wp
-        return total
+    def path_lengths(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """(M, G) lengths of :meth:`path` from each of ``starts`` (M, 2) to each of ``goals`` (G, 2),
+        in one vectorized pass: around a convex box a shortest route turns at one corner or at
+        two adjacent ones, so the candidates are the straight line and those 12 corner routes."""
+        hx, hy = self.keepout
+        starts = np.asarray(starts, dtype=float).reshape(-1, 2)
+        goals = np.asarray(goals, dtype=float).reshape(-1, 2)
+        inside = (np.abs(starts[:, 0]) < hx) & (np.abs(starts[:, 1]) < hy)
+        prefix = np.zeros(len(starts))
+        if inside.any():  # step out of the keep-out band first, as path() does
+            s = starts[inside]
+            axis = np.where(hx - np.abs(s[:, 0]) < hy - np.abs(s[:, 1]), 0, 1)
+            rows = np.arange(len(s))
+            out = s.copy()
+            toward = np.where(s[rows, axis] != 0, s[rows, axis], 1.0)
+            out[rows, axis] = np.copysign(np.array((hx, hy))[axis] + _CORNER_MARGIN, toward)
+            prefix[inside] = vector_length(out - s)
+            starts = starts.copy()
+            starts[inside] = out
+        box = (hx - 1e-6, hy - 1e-6)
+        p, q = starts[:, None, :], goals[None, :, :]
+        best = np.where(_hits_box(p, q, *box), np.inf, prefix[:, None] + vector_length(q - p))
+        corners = _corners(hx, hy)
+        to_corner = np.where(_hits_box(p, corners[None], *box), np.inf, prefix[:, None] + vector_length(corners[None] - p))
+        from_corner = np.where(_hits_box(corners[None], q.transpose(1, 0, 2), *box), np.inf, vector_length(q.transpose(1, 0, 2) - corners[None]))
+        for i in range(4):
+            best = np.minimum(best, to_corner[:, i, None] + from_corner[None, :, i])
+            for j in ((i + 1) % 4, (i - 1) % 4):
+                via = to_corner[:, i, None] + float(vector_length(corners[j] - corners[i]))
+                best = np.minimum(best, via + from_corner[None, :, j])
+        return best
 
 
 def _pose_ring(hx: float, hy: float, spacing: float) -> np.ndarray:
@@ -175,9 +226,7 @@ def build_layout(cfg: SiteConfig, structure: Structure) -> SiteLayout:
         pose_charger_dist=np.zeros(len(poses)),
         supply=np.ones((n_dep, structure.n_blocks), dtype=bool),
     )
-    for d in range(n_dep):
-        for p in range(len(poses)):
-            layout.depot_pose_dist[d, p] = layout.path_length(depots[d], poses[p])
+    layout.depot_pose_dist[:] = layout.path_lengths(depots, poses)
     masked = np.where(pose_reach[None, :, :], layout.depot_pose_dist[:, None, :], np.inf)
     layout.best_pose[:] = masked.argmin(axis=2)
     layout.carry_dist[:] = masked.min(axis=2)
@@ -186,6 +235,5 @@ def build_layout(cfg: SiteConfig, structure: Structure) -> SiteLayout:
         stocked = np.lexsort((straight, np.round(layout.carry_dist, 6)), axis=0)[0]
         layout.supply[:] = np.arange(n_dep)[:, None] == stocked[None, :]
         layout.carry_dist[~layout.supply] = np.inf
-    for p in range(len(poses)):
-        layout.pose_charger_dist[p] = min(layout.path_length(poses[p], c) for c in chargers)
+    layout.pose_charger_dist[:] = layout.path_lengths(poses, chargers).min(axis=1)
     return layout

@@ -1,5 +1,7 @@
 """Per-robot observations ``[s_local, s_task, s_global]`` and the global ``state``, as numpy.
 
+Built for many sites at once: every function reads rows of a :class:`~arl.envs.store.SiteStore`
+and returns arrays with a leading site axis, so a batch of B sites costs one vectorized pass.
 Sizes depend only on the config (K, neighbour counts, layer bins), never on the number of robots
 or blocks, so a policy trained on one scenario runs on another with the same observation config.
 Positions are relative to the observing robot and divided by half the site size; times are divided
@@ -8,172 +10,208 @@ by ``ETA_SCALE``.
 
 from __future__ import annotations
 
+from typing import Sequence
+
 import numpy as np
 
+from .codes import N_STATUS, BlockState, Status
 from .config import ConfigError
-from .site import N_STATUS, Site, Status
+from .layout import vector_length
+from .store import GLOBAL_HEAD, SiteStore
 
 ETA_SCALE = 60.0  # seconds that map to 1.0 in time-like features
 TASK_SLOT_FEATURES = ("pick_dx", "pick_dy", "place_dx", "place_dy", "eta", "priority", "layer", "contention", "valid")
 _OWN = 2 + 2 + 1 + 1 + N_STATUS  # position, velocity, battery, carrying, status one-hot
+_FETCHING = (Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING)
+_TIMED = (Status.PLACING, Status.CHARGING, Status.WAITING)
+_TO_CHARGER = (Status.TO_CHARGER, Status.QUEUE_CHARGER)
+
+
+def _nearest(pos: np.ndarray, points: np.ndarray, m: int, valid: np.ndarray | None, exclude_self: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Offsets (R, n, m, 2), indices (R, n, m) and present flags (R, n, m) of the m nearest of
+    ``points`` (R, P, 2) to each of ``pos`` (R, n, 2); ``valid`` (R, P) masks points out."""
+    r, n = pos.shape[:2]
+    count = min(m, points.shape[1])
+    if count == 0:
+        return np.zeros((r, n, m, 2)), np.zeros((r, n, m), dtype=np.int64), np.zeros((r, n, m))
+    diff = points[:, None, :, :] - pos[:, :, None, :]
+    d2 = (diff**2).sum(-1)
+    if valid is not None:
+        d2 = np.where(valid[:, None, :], d2, np.inf)
+    if exclude_self:
+        d2[:, np.arange(n), np.arange(n)] = np.inf
+    if count < d2.shape[-1]:
+        part = np.argpartition(d2, count - 1, axis=-1)[..., :count]
+    else:
+        part = np.broadcast_to(np.arange(count), d2.shape)
+    order = np.take_along_axis(d2, part, axis=-1).argsort(axis=-1, kind="stable")
+    near = np.take_along_axis(part, order, axis=-1)
+    present = np.isfinite(np.take_along_axis(d2, near, axis=-1))
+    rel = np.where(present[..., None], np.take_along_axis(diff, near[..., None], axis=2), 0.0)
+    pad = m - count
+    if pad:
+        rel = np.concatenate([rel, np.zeros((r, n, pad, 2))], axis=2)
+        near = np.concatenate([near, np.zeros((r, n, pad), dtype=np.int64)], axis=2)
+        present = np.concatenate([present, np.zeros((r, n, pad), dtype=bool)], axis=2)
+    return rel, near, present.astype(float)
 
 
 class ObservationBuilder:
-    """Builds observations for one :class:`Site` according to ``cfg.obs``."""
+    """Builds the observations of the sites of one store according to ``cfg.obs``."""
 
-    def __init__(self, site: Site) -> None:
-        o = site.cfg.obs
+    def __init__(self, store: SiteStore) -> None:
+        cfg = store.cfg
+        o = cfg.obs
         if not (o.use_local or o.use_task or o.use_global):
             raise ConfigError("env.obs: at least one of use_local, use_task, use_global must be true")
-        self.site = site
-        self.half = site.cfg.site.size / 2
+        self.store = store
+        self.cfg = cfg
+        self.n = cfg.n_robots
+        self.k = cfg.decision.n_candidates
+        self.half = cfg.site.size / 2
         self.m_rob, self.m_blk = o.n_near_robots, o.n_near_blocks
         self.local_size = _OWN + 3 * self.m_rob + 4 * self.m_blk + 6 if o.use_local else 0
-        self.task_size = len(TASK_SLOT_FEATURES) * site.k + 2 if o.use_task else 0
-        self.global_size = site.global_size + 1 if o.use_global else 0
+        self.task_size = len(TASK_SLOT_FEATURES) * self.k + 2 if o.use_task else 0
+        self.global_size = GLOBAL_HEAD + o.n_layer_bins + 1 if o.use_global else 0
         self.size = self.local_size + self.task_size + self.global_size
-        self.state_size = _OWN * site.n + site.global_size
+        self.state_size = _OWN * self.n + GLOBAL_HEAD + o.n_layer_bins
+        site = store.sites[0]
+        self.column_xy = site.column_xy
+        self.block_z = site.block_z
+        self.height_scale = store.structure.n_layers * store.structure.block_size
 
     # ------------------------------------------------------------------ parts
-    def _own(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        s = self.site
-        onehot = np.zeros((s.n, N_STATUS))
-        onehot[np.arange(s.n), s.status] = 1.0
+    def _own(self, rows: np.ndarray, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
+        st = self.store
+        robot = self.cfg.robot
+        onehot = (st.status[rows][..., None] == np.arange(N_STATUS)).astype(float)
         return np.concatenate(
             [
                 pos / self.half,
-                vel / s.cfg.robot.max_speed,
-                (s.battery / s.cfg.robot.battery_capacity)[:, None],
-                s.carrying[:, None].astype(float),
+                vel / robot.max_speed,
+                (st.battery[rows] / robot.battery_capacity)[..., None],
+                st.carry[rows][..., None].astype(float),
                 onehot,
             ],
-            axis=1,
+            axis=-1,
         )
 
-    def _nearest(self, pos: np.ndarray, points: np.ndarray, m: int, exclude_self: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Relative offsets (n, m, 2), indices (n, m) and present flags (n, m) of the m nearest points."""
-        n = pos.shape[0]
-        rel = np.zeros((n, m, 2))
-        idx = np.zeros((n, m), dtype=np.int64)
-        present = np.zeros((n, m))
-        if m == 0 or len(points) == 0:
-            return rel, idx, present
-        diff = points[None, :, :] - pos[:, None, :]
-        d2 = (diff**2).sum(-1)
-        if exclude_self:
-            np.fill_diagonal(d2, np.inf)
-        count = min(m, len(points) - int(exclude_self))
-        if count <= 0:
-            return rel, idx, present
-        part = np.argpartition(d2, count - 1, axis=1)[:, :count] if count < d2.shape[1] else np.tile(np.arange(d2.shape[1]), (n, 1))
-        order = np.take_along_axis(d2, part, axis=1).argsort(axis=1, kind="stable")
-        near = np.take_along_axis(part, order, axis=1)[:, :count]
-        rel[:, :count] = np.take_along_axis(diff, near[:, :, None], axis=1)
-        idx[:, :count] = near
-        present[:, :count] = 1.0
-        return rel, idx, present
-
-    def local(self, noise: np.ndarray | None) -> np.ndarray:
-        s = self.site
-        pos, vel = s.pos, s.vel
+    def local(self, rows: np.ndarray, noise: np.ndarray | None) -> np.ndarray:
+        st = self.store
+        lay = st.layout
+        true_pos = st.pos[rows]
+        pos, vel = true_pos, st.vel[rows]
         if noise is not None:
-            pos = pos + noise[:, :2]
-            vel = vel + noise[:, 2:4]
-        rob_rel, _, rob_on = self._nearest(pos, s.pos, self.m_rob, exclude_self=True)
-        built = np.flatnonzero(s.column_top > 0)
-        blk_rel, blk_idx, blk_on = self._nearest(pos, s.column_xy[built], self.m_blk, exclude_self=False)
-        height = s.column_top[built][blk_idx] / (s.structure.n_layers * s.structure.block_size) if built.size else np.zeros_like(blk_on)
-        lay = s.layout
-        dep_rel, dep_idx, _ = self._nearest(pos, lay.depots, 1, exclude_self=False)
-        chg_rel, chg_idx, _ = self._nearest(pos, lay.chargers, 1, exclude_self=False)
+            pos = pos + noise[..., :2]
+            vel = vel + noise[..., 2:4]
+        r, n = len(rows), self.n
+        rob_rel, _, rob_on = _nearest(pos, true_pos, self.m_rob, None, exclude_self=True)
+        top = st.column_top[rows]
+        columns = np.broadcast_to(self.column_xy, (r, *self.column_xy.shape))
+        blk_rel, blk_idx, blk_on = _nearest(pos, columns, self.m_blk, top > 0, exclude_self=False)
+        height = np.take_along_axis(top[:, None, :], blk_idx, axis=-1) / self.height_scale
+        fixed = lambda points: np.broadcast_to(points, (r, *points.shape))  # noqa: E731
+        dep_rel, dep_idx, _ = _nearest(pos, fixed(lay.depots), 1, None, exclude_self=False)
+        chg_rel, chg_idx, _ = _nearest(pos, fixed(lay.chargers), 1, None, exclude_self=False)
         parts = [
-            self._own(pos, vel),
-            (rob_rel / self.half).reshape(s.n, -1),
+            self._own(rows, pos, vel),
+            (rob_rel / self.half).reshape(r, n, -1),
             rob_on,
-            (blk_rel / self.half).reshape(s.n, -1),
+            (blk_rel / self.half).reshape(r, n, -1),
             height * blk_on,
             blk_on,
-            dep_rel[:, 0] / self.half,
-            s.depot_load[dep_idx[:, 0], None] / s.n,
-            chg_rel[:, 0] / self.half,
-            s.charger_load[chg_idx[:, 0], None] / s.n,
+            dep_rel[:, :, 0] / self.half,
+            np.take_along_axis(st.depot_load[rows], dep_idx[:, :, 0], axis=1)[..., None] / n,
+            chg_rel[:, :, 0] / self.half,
+            np.take_along_axis(st.charger_load[rows], chg_idx[:, :, 0], axis=1)[..., None] / n,
         ]
-        return np.concatenate(parts, axis=1)
+        return np.concatenate(parts, axis=-1)
 
-    def remaining_estimate(self) -> np.ndarray:
-        """Estimated seconds until each robot's current task or errand ends (0 when idle)."""
-        s = self.site
-        cfg = s.cfg
+    def remaining_estimate(self, rows: np.ndarray) -> np.ndarray:
+        """(R, n) estimated seconds until each robot's current task or errand ends (0 when idle),
+        divided by ``ETA_SCALE``."""
+        st, cfg = self.store, self.cfg
+        lay = st.layout
         v = cfg.robot.max_speed
-        lay = s.layout
-        out = np.zeros(s.n)
-        timer = np.where(np.isfinite(s.timer_end), s.timer_end - s.time, 0.0)
-        place = cfg.task.place_time + s.block_z[np.maximum(s.task, 0)] * cfg.task.lift_time_per_layer
-        for r in range(s.n):
-            st = s.status[r]
-            if st in (Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING):
-                d, p = s.depot[r], s.pose[r]
-                go = np.linalg.norm(lay.depots[d] - s.pos[r]) / v if st == Status.TO_DEPOT else 0.0
-                pick = timer[r] if st == Status.PICKING else cfg.task.pick_time
-                out[r] = go + pick + lay.depot_pose_dist[d, p] / v + place[r]
-            elif st == Status.TO_SITE:
-                out[r] = np.linalg.norm(lay.poses[s.pose[r]] - s.pos[r]) / v + place[r]
-            elif st in (Status.PLACING, Status.CHARGING, Status.WAITING):
-                out[r] = timer[r]
-            elif st in (Status.TO_CHARGER, Status.QUEUE_CHARGER):
-                out[r] = np.linalg.norm(lay.chargers[s.charger[r]] - s.pos[r]) / v
+        status, pos = st.status[rows], st.pos[rows]
+        timer_end = st.timer_end[rows]
+        timer = np.where(np.isfinite(timer_end), timer_end - st.clock[rows][:, None], 0.0)
+        place = cfg.task.place_time + self.block_z[np.maximum(st.task[rows], 0)] * cfg.task.lift_time_per_layer
+        d, p, c = (np.maximum(getattr(st, name)[rows], 0) for name in ("depot", "pose", "charger"))
+        go = np.where(status == Status.TO_DEPOT, vector_length(lay.depots[d] - pos) / v, 0.0)
+        pick = np.where(status == Status.PICKING, timer, cfg.task.pick_time)
+        fetch = go + pick + lay.depot_pose_dist[d, p] / v + place
+        carry = vector_length(lay.poses[p] - pos) / v + place
+        charge = vector_length(lay.chargers[c] - pos) / v
+        out = np.select(
+            [np.isin(status, _FETCHING), status == Status.TO_SITE, np.isin(status, _TIMED), np.isin(status, _TO_CHARGER)],
+            [fetch, carry, timer, charge],
+            0.0,
+        )
         return out / ETA_SCALE
 
-    def task(self) -> np.ndarray:
-        s = self.site
-        lay = s.layout
-        offered = s.offers >= 0
-        safe = np.where(offered, s.offers, 0)
-        depot = np.where(offered, s.offer_depot, 0)
-        pick = lay.depots[depot] - s.pos[:, None, :]
-        place = lay.block_xy[safe] - s.pos[:, None, :]
-        avail = s.available_tasks()
-        rank = np.searchsorted(avail, safe) / max(1, len(avail))
+    def task(self, rows: np.ndarray) -> np.ndarray:
+        st = self.store
+        lay = st.layout
+        r, n = len(rows), self.n
+        offers = st.offers[rows]
+        pos = st.pos[rows][:, :, None, :]
+        offered = offers >= 0
+        safe = np.where(offered, offers, 0)
+        depot = np.where(offered, st.offer_depot[rows], 0)
+        pick = lay.depots[depot] - pos
+        place = lay.block_xy[safe] - pos
+        open_ = st.block_state[rows] == BlockState.OPEN
+        before = np.cumsum(open_, axis=1) - open_
+        n_open = np.maximum(1, open_.sum(axis=1))
+        rank = np.take_along_axis(before, safe.reshape(r, -1), axis=1).reshape(safe.shape) / n_open[:, None, None]
         slots = np.stack(
             [
                 pick[..., 0] / self.half,
                 pick[..., 1] / self.half,
                 place[..., 0] / self.half,
                 place[..., 1] / self.half,
-                s.offer_eta / ETA_SCALE,
+                st.offer_eta[rows] / ETA_SCALE,
                 rank,
-                s.block_z[safe] / s.cfg.obs.n_layer_bins,
-                s.offer_contention / max(1, s.n - 1),
-                s.offer_valid.astype(float),
+                self.block_z[safe] / self.cfg.obs.n_layer_bins,
+                st.offer_contention[rows] / max(1, n - 1),
+                st.offer_valid[rows].astype(float),
             ],
             axis=-1,
         )
         slots *= offered[..., None]
-        return np.concatenate([slots.reshape(s.n, -1), self.remaining_estimate()[:, None], (s.task >= 0)[:, None]], axis=1)
+        task = st.task[rows]
+        return np.concatenate([slots.reshape(r, n, -1), self.remaining_estimate(rows)[..., None], (task >= 0)[..., None]], axis=-1)
 
-    def global_part(self) -> np.ndarray:
-        s = self.site
-        age = (s.time - s.snapshot_time) / s.cfg.obs.broadcast_period
-        return np.concatenate([s.snapshot, age[:, None]], axis=1)
+    def global_part(self, rows: np.ndarray) -> np.ndarray:
+        st = self.store
+        age = (st.clock[rows][:, None] - st.snapshot_time[rows]) / self.cfg.obs.broadcast_period
+        return np.concatenate([st.snapshot[rows], age[..., None]], axis=-1)
 
     # ------------------------------------------------------------------ public
-    def observe(self) -> np.ndarray:
-        """(n_robots, size) float32 observations of every robot (down robots included)."""
-        s = self.site
-        o = s.cfg.obs
+    def observe(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
+        """(len(rows), n_robots, size) float32 observations of every robot (down robots included)
+        of the sites at ``rows``."""
+        rows = np.asarray(rows, dtype=np.int64)
+        o = self.cfg.obs
         parts = []
         if o.use_local:
-            sigma = s.cfg.faults.sensor_noise
-            noise = s.rng_noise.normal(0.0, sigma, size=(s.n, 4)) if sigma > 0 else None
-            parts.append(self.local(noise))
+            sigma = self.cfg.faults.sensor_noise
+            noise = None
+            if sigma > 0:
+                noise = np.stack([self.store.sites[b].rng_noise.normal(0.0, sigma, size=(self.n, 4)) for b in rows])
+            parts.append(self.local(rows, noise))
         if o.use_task:
-            parts.append(self.task())
+            parts.append(self.task(rows))
         if o.use_global:
-            parts.append(self.global_part())
-        return np.concatenate(parts, axis=1).astype(np.float32)
+            parts.append(self.global_part(rows))
+        return np.concatenate(parts, axis=-1).astype(np.float32)
 
-    def state(self) -> np.ndarray:
-        """(state_size,) float32 global state for centralized critics and mixers (true, not stale)."""
-        s = self.site
-        return np.concatenate([self._own(s.pos, s.vel).ravel(), s.global_vector()]).astype(np.float32)
-
+    def state(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
+        """(len(rows), state_size) float32 global state for centralized critics and mixers (true,
+        not stale)."""
+        rows = np.asarray(rows, dtype=np.int64)
+        st = self.store
+        own = self._own(rows, st.pos[rows], st.vel[rows]).reshape(len(rows), -1)
+        glob = np.stack([st.sites[b].global_vector() for b in rows])
+        return np.concatenate([own, glob], axis=-1).astype(np.float32)

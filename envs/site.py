@@ -16,86 +16,95 @@ index); each loser gets a conflict event and decides again at once, with fresh o
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
 import pymunk
 import pymunk.batch as pb
 
+from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, BlockState, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
-from .layout import SiteLayout, build_layout
+from .layout import SiteLayout
+from .physics import EPS as _EPS
+from .physics import advance
+from .store import GLOBAL_HEAD, SiteStore
 from .structure import Structure, load_structure
 
+__all__ = [
+    "DOWN", "EVENT_NAMES", "IDLING", "MOVING", "N_STATUS", "STATUS_NAMES", "WORKING",
+    "BlockState", "Site", "Status", "action_masks", "step_sites",
+]
+
 SERVICE_RADIUS = 1.5  # a robot this close to a depot or charger joins its queue (m)
-_STALL_SPEED = 0.2  # below this share of the commanded speed a moving robot counts as stalled
-_STALL_TIME = 1.0  # stalled this long (s) -> side-step for _SIDESTEP_TIME
-_SIDESTEP_TIME = 1.0
-_SIDESTEP_ANGLE = math.radians(60)
-_POSE_STALL_TIME = 2.0  # stalled this long near its pose, a robot places from where it is
-_POSE_NEAR = 1.2  # (m)
-_ERRAND_TIMEOUT = 30.0  # stalled this long (s) on one errand, a robot gives it up
-_WAYPOINT_RADIUS = 0.3  # intermediate waypoints count as passed within this distance (m)
-_EPS = 1e-9
-_MIN_SUBSTEP = 0.1  # shortest physics substep, as a share of physics.dt
 
 
-class Status:
-    """Robot status codes (plain ints: enum member lookup is too slow for the physics loop)."""
-
-    IDLE = 0  # needs a decision
-    TO_DEPOT = 1
-    QUEUE_DEPOT = 2
-    PICKING = 3
-    TO_SITE = 4
-    PLACING = 5
-    TO_CHARGER = 6
-    QUEUE_CHARGER = 7
-    CHARGING = 8
-    WAITING = 9
-    FAILED = 10  # temporarily down, will be repaired
-    DEAD = 11  # failed for good, or battery depleted
+def _charger_energy(cfg: SiteConfig, dist: np.ndarray | float) -> np.ndarray:
+    """Energy (J) to drive ``dist`` metres unloaded at full speed, idle power included."""
+    e = cfg.energy
+    rolling = e.rolling_coeff * cfg.robot.mass * e.gravity * np.asarray(dist) / e.drive_efficiency
+    return rolling + e.idle_power * np.asarray(dist) / cfg.robot.max_speed
 
 
-STATUS_NAMES = tuple(n for n, _ in sorted(((k.lower(), v) for k, v in vars(Status).items() if k.isupper()), key=lambda kv: kv[1]))
-N_STATUS = len(STATUS_NAMES)
+def critical_energy(cfg: SiteConfig, layout: SiteLayout, pos: np.ndarray) -> np.ndarray:
+    """Battery level (J) below which a robot at ``pos`` (..., 2) must head for a charger: twice
+    the reserve plus 1.5 times the energy to reach the nearest one."""
+    d = np.linalg.norm(pos[..., None, :] - layout.chargers, axis=-1).min(axis=-1)
+    return 2 * cfg.robot.battery_reserve * cfg.robot.battery_capacity + 1.5 * _charger_energy(cfg, d)
 
 
-class BlockState:
-    """Block (task) state codes."""
+def action_masks(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarray:
+    """(len(rows), n, K+3) bool: the legal actions of every robot of the sites at ``rows``."""
+    cfg = store.cfg
+    k = cfg.decision.n_candidates
+    wait, recharge, cont = k, k + 1, k + 2
+    deciding = store.status[rows] == Status.IDLE
+    battery = store.battery[rows]
+    critical = battery < critical_energy(cfg, store.layout, store.pos[rows])
+    mask = np.zeros((*deciding.shape, k + 3), dtype=bool)
+    mask[..., :k] = store.offer_valid[rows] & deciding[..., None]
+    mask[..., wait] = deciding & ~critical
+    mask[..., recharge] = deciding & (battery < 0.98 * cfg.robot.battery_capacity)
+    mask[..., cont] = ~deciding
+    mask[..., wait] |= deciding & ~mask.any(axis=-1)
+    return mask
 
-    LOCKED = 0  # its support is not placed yet
-    OPEN = 1  # available: supported and nobody has claimed it
-    CLAIMED = 2  # a robot is on its way to fetch it
-    CARRIED = 3  # on a robot
-    PLACED = 4
 
-
-def _lookup(*codes: int) -> np.ndarray:
-    table = np.zeros(N_STATUS, dtype=bool)
-    table[list(codes)] = True
-    return table
-
-
-MOVING = _lookup(Status.TO_DEPOT, Status.TO_SITE, Status.TO_CHARGER)
-DOWN = _lookup(Status.FAILED, Status.DEAD)
-WORKING = _lookup(Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING, Status.TO_SITE, Status.PLACING)
-IDLING = _lookup(Status.IDLE, Status.WAITING)
-EVENT_NAMES = ("tasks_completed", "elapsed", "progress", "team_progress", "energy", "conflicts")
+def step_sites(store: SiteStore, rows: Sequence[int] | np.ndarray, actions: np.ndarray) -> list[dict[str, np.ndarray]]:
+    """Apply ``actions[i]`` (one per robot) to the site at ``rows[i]`` and advance all of them to
+    their next decision epochs in one lock-step pass; return each site's event counters."""
+    rows = np.asarray(rows, dtype=np.int64)
+    sites = [store.sites[b] for b in rows]
+    store.mask[rows] = action_masks(store, rows)
+    for site, a in zip(sites, actions):
+        site.begin_step(a)
+    advance(store, rows[~(store.status[rows] == Status.IDLE).any(axis=1)])
+    events = [site.end_step() for site in sites]
+    store.mask[rows] = action_masks(store, rows)
+    return events
 
 
 class Site:
     """One construction site. ``reset(seed)`` then ``step(actions)`` until ``terminated`` or
-    ``truncated``. All robot state lives in numpy arrays indexed by robot id."""
+    ``truncated``. All robot state lives in numpy arrays indexed by robot id: views of row ``row``
+    of a :class:`~arl.envs.store.SiteStore` shared with other sites (its own one-row store when
+    none is given)."""
 
-    def __init__(self, cfg: SiteConfig, structure: Structure | None = None) -> None:
+    def __init__(self, cfg: SiteConfig, structure: Structure | None = None, store: SiteStore | None = None, row: int = 0) -> None:
         self.cfg = cfg
-        self.structure = structure if structure is not None else load_structure(cfg.structure)
         if cfg.site.charge_power <= cfg.energy.idle_power:
             raise ConfigError(
                 f"env.site.charge_power: must exceed env.energy.idle_power ({cfg.energy.idle_power} W), "
                 f"got {cfg.site.charge_power}"
             )
-        self.layout: SiteLayout = build_layout(cfg, self.structure)
+        if store is None:
+            store = SiteStore(cfg, structure if structure is not None else load_structure(cfg.structure), 1)
+        self.store, self.row = store, row
+        store.sites[row] = self
+        self.structure = store.structure
+        self.layout: SiteLayout = store.layout
+        for name, view in store.row(row).items():
+            setattr(self, name, view)
         self.n = cfg.n_robots
         self.k = cfg.decision.n_candidates
         self.n_actions = self.k + 3
@@ -119,10 +128,37 @@ class Site:
         centre = self.layout.block_height - self.structure.block_size / 2
         self.lift_energy = self.structure.block_mass * cfg.energy.gravity * centre / cfg.energy.lift_efficiency
         self.time_limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
+        store.time_limit[row] = self.time_limit
         self.substeps = 0  # physics substeps taken over the Site's lifetime (for benchmarks)
         self._flags = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
         self._buf = pb.Buffer()
         self._vel_buf = pb.Buffer()
+
+    # ------------------------------------------------------------------ scalars kept in the store
+    @property
+    def time(self) -> float:
+        """Simulated seconds since reset."""
+        return float(self.store.clock[self.row])
+
+    @time.setter
+    def time(self, value: float) -> None:
+        self.store.clock[self.row] = value
+
+    @property
+    def n_placed(self) -> int:
+        return int(self.store.placed[self.row])
+
+    @n_placed.setter
+    def n_placed(self, value: int) -> None:
+        self.store.placed[self.row] = value
+
+    @property
+    def _next_broadcast(self) -> float:
+        return float(self.store.next_broadcast[self.row])
+
+    @_next_broadcast.setter
+    def _next_broadcast(self, value: float) -> None:
+        self.store.next_broadcast[self.row] = value
 
     # ------------------------------------------------------------------ bounds
     def completion_lower_bound(self) -> float:
@@ -151,60 +187,43 @@ class Site:
         self.rng_init, self.rng_fault, self.rng_comm, self.rng_noise = (np.random.default_rng(x) for x in seeds)
         cfg = self.cfg
         n = self.n
+        for name, view in self.store.row(self.row).items():
+            view[...] = 0
         self.time = 0.0
-        self.block_state = np.where(self.structure.support < 0, BlockState.OPEN, BlockState.LOCKED).astype(np.int64)
-        self.block_owner = np.full(self.n_blocks, -1, dtype=np.int64)
-        self.column_top = np.zeros(len(self.column_xy))
         self.n_placed = 0
+        self.block_state[:] = np.where(self.structure.support < 0, BlockState.OPEN, BlockState.LOCKED)
+        self.block_owner = np.full(self.n_blocks, -1, dtype=np.int64)
         self._stab_num = 0.0
         self._stab_den = 0.0
         self.layer_placed = np.zeros(self.structure.n_layers, dtype=np.int64)
         self.layer_total = np.bincount(self.block_z, minlength=self.structure.n_layers)
 
-        self.status = np.full(n, Status.IDLE, dtype=np.int64)
-        self.task = np.full(n, -1, dtype=np.int64)
-        self.depot = np.full(n, -1, dtype=np.int64)
-        self.charger = np.full(n, -1, dtype=np.int64)
-        self.pose = np.full(n, -1, dtype=np.int64)
-        self.timer_end = np.full(n, np.inf)
-        self.battery = np.full(n, cfg.robot.battery_capacity)
-        self.energy = np.zeros((n, 3))  # motion, idle, lift (J)
-        self.carry = np.zeros(n, dtype=bool)
-        self.mass = np.full(n, cfg.robot.mass)
-        self.goal = np.zeros((n, 2))
-        self.goal_radius = np.zeros(n)
-        self.waypoint = np.zeros((n, 2))
-        self.waypoint_rest = np.zeros(n)
-        self.has_more = np.zeros(n, dtype=bool)
-        self.stall_time = np.zeros(n)
-        self.pose_stall = np.zeros(n)
-        self.errand_stall = np.zeros(n)  # stalled seconds on the current errand
+        self.status[:] = Status.IDLE
+        for name in ("task", "depot", "charger", "pose"):
+            getattr(self, name)[:] = -1
+        self.timer_end[:] = np.inf
+        self.battery[:] = cfg.robot.battery_capacity
+        self.mass[:] = cfg.robot.mass
         self.gave_up = 0
-        self.sidestep_until = np.full(n, -np.inf)
-        self.side_sign = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+        self.sidestep_until[:] = -np.inf
+        self.side_sign[:] = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
         self.paths: list[list[np.ndarray]] = [[] for _ in range(n)]
-        self.cmd_vel = np.zeros((n, 2))
-        self.work_time = np.zeros(n)  # on a task: fetching, queueing at a depot, carrying, placing
-        self.idle_time = np.zeros(n)  # waiting for or without a task
-        self.down_time = np.zeros(n)
         self.total_conflicts = 0
         self.invalid_actions = 0
         self.depot_queue: list[list[int]] = [[] for _ in range(cfg.site.n_depots)]
-        self.depot_load = np.zeros(cfg.site.n_depots, dtype=np.int64)
         self.charger_queue: list[list[int]] = [[] for _ in range(cfg.site.n_chargers)]
-        self.charger_load = np.zeros(cfg.site.n_chargers, dtype=np.int64)
         self.pose_users = np.zeros(len(self.layout.poses), dtype=np.int64)
 
         self._build_world()
         self.faults: FaultSchedule = draw_schedule(cfg.faults, n, self.time_limit, self.rng_fault)
         self._fault_events = self.faults.events()
         self._fault_i = 0
+        self._sync_next_fault()
         self._next_broadcast = 0.0
-        self.snapshot = np.zeros((n, self.global_size))
-        self.snapshot_time = np.zeros(n)
         self._process_broadcasts()
         self._step_events = self._zero_events()
         self._compute_offers()
+        self.mask[:] = action_masks(self.store, [self.row])[0]
 
     def _build_world(self) -> None:
         cfg = self.cfg
@@ -233,9 +252,8 @@ class Site:
         self._robot_of_id = {body.id: r for r, body in enumerate(self.bodies)}
         self.markers: dict[int, pymunk.Shape] = {}
         self._refresh_order()
-        self.pos = positions.copy()
-        self.vel = np.zeros((self.n, 2))
-
+        self.pos[:] = positions
+        self.vel[:] = 0.0
     def _spawn_positions(self) -> np.ndarray:
         cfg = self.cfg
         hx, hy = self.layout.keepout
@@ -274,7 +292,7 @@ class Site:
 
     @property
     def global_size(self) -> int:
-        return 5 + self.cfg.obs.n_layer_bins
+        return GLOBAL_HEAD + self.cfg.obs.n_layer_bins
 
     def stability(self) -> float:
         """Structural integrity score in [0, 1]: the share of the target's lateral bonds of placed
@@ -300,57 +318,35 @@ class Site:
     # ------------------------------------------------------------------ masks and offers
     def action_mask(self) -> np.ndarray:
         """(n, K+3) bool: legal actions per robot."""
-        mask = np.zeros((self.n, self.n_actions), dtype=bool)
-        deciding = self.needs_decision
-        mask[~deciding, self.CONTINUE] = True
-        cap = self.cfg.robot.battery_capacity
-        critical = self.battery < self._critical_energy()
-        mask[deciding, : self.k] = self.offer_valid[deciding]
-        mask[deciding, self.WAIT] = ~critical[deciding]
-        mask[deciding, self.RECHARGE] = self.battery[deciding] < 0.98 * cap
-        stuck = deciding & ~mask.any(axis=1)
-        mask[stuck, self.WAIT] = True
-        return mask
-
-    def _charger_energy(self, dist: np.ndarray | float) -> np.ndarray:
-        cfg = self.cfg
-        e = cfg.energy
-        rolling = e.rolling_coeff * cfg.robot.mass * e.gravity * np.asarray(dist) / e.drive_efficiency
-        return rolling + e.idle_power * np.asarray(dist) / cfg.robot.max_speed
+        return action_masks(self.store, [self.row])[0]
 
     def _critical_energy(self) -> np.ndarray:
-        d = np.linalg.norm(self.pos[:, None, :] - self.layout.chargers[None], axis=-1).min(axis=1)
-        return 2 * self.cfg.robot.battery_reserve * self.cfg.robot.battery_capacity + 1.5 * self._charger_energy(d)
+        return critical_energy(self.cfg, self.layout, self.pos)
 
-    def _depot_costs(self, r: int) -> tuple[np.ndarray, np.ndarray]:
-        """Travel distance robot -> each depot and expected queueing delay there."""
-        lay = self.layout
-        dist = np.array([lay.path_length(self.pos[r], d) for d in lay.depots])
-        wait = self.depot_load * self.cfg.task.pick_time / self.cfg.site.depot_capacity
-        return dist, wait
-
-    def task_estimates(self, r: int, tasks: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Estimated completion time (s), best depot, and energy needed (J, incl. the way to a
-        charger and the reserve) for robot ``r`` doing each of ``tasks``."""
+    def task_estimates(self, robots: np.ndarray, tasks: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(len(robots), len(tasks)) estimated completion time (s), best depot, and energy needed
+        (J, incl. the way to a charger and the reserve) for each of ``robots`` doing each task."""
         cfg = self.cfg
         lay = self.layout
         v, a = cfg.robot.max_speed, cfg.robot.max_accel
-        dist, wait = self._depot_costs(r)
-        carry = lay.carry_dist[:, tasks]
+        dist = lay.path_lengths(self.pos[robots], lay.depots)  # (R, D)
+        wait = self.depot_load * cfg.task.pick_time / cfg.site.depot_capacity
+        carry = lay.carry_dist[:, tasks]  # (D, T)
         accel_penalty = v / a  # two legs, each loses v/(2a) accelerating and v/(2a) braking
-        total = (dist[:, None] + carry) / v + wait[:, None]
-        depot = total.argmin(axis=0)
-        cols = np.arange(len(tasks))
+        total = (dist[:, :, None] + carry[None]) / v + wait[None, :, None]
+        depot = total.argmin(axis=1)  # (R, T)
+        pick = lambda x: np.take_along_axis(x, depot[:, None, :], axis=1)[:, 0]  # noqa: E731
         z = self.block_z[tasks]
         handling = cfg.task.pick_time + cfg.task.place_time + z * cfg.task.lift_time_per_layer
-        eta = total[depot, cols] + handling + 2 * accel_penalty
+        eta = pick(total) + handling + 2 * accel_penalty
         e = cfg.energy
         g, m, mb = e.gravity, cfg.robot.mass, self.structure.block_mass
-        roll = e.rolling_coeff * g * (m * dist[depot] + (m + mb) * carry[depot, cols]) / e.drive_efficiency
+        to_depot = np.take_along_axis(dist, depot, axis=1)
+        roll = e.rolling_coeff * g * (m * to_depot + (m + mb) * pick(np.broadcast_to(carry, total.shape))) / e.drive_efficiency
         kinetic = (m + (m + mb)) * v * v / 2 / e.drive_efficiency
         lift = self.lift_energy[tasks]
         pose = lay.best_pose[depot, tasks]
-        home = self._charger_energy(lay.pose_charger_dist[pose])
+        home = _charger_energy(cfg, lay.pose_charger_dist[pose])
         need = roll + kinetic + lift + e.idle_power * eta + home + cfg.robot.battery_reserve * cfg.robot.battery_capacity
         return eta, depot, need
 
@@ -358,39 +354,35 @@ class Site:
         return np.flatnonzero(self.block_state == BlockState.OPEN)
 
     def _compute_offers(self) -> None:
-        """Fill the K candidate slots of every deciding robot (others get empty slots)."""
+        """Fill the K candidate slots of every deciding robot (others get empty slots): the
+        ``n_prio`` highest-priority open tasks, then the soonest-done others."""
         k = self.k
-        self.offers = np.full((self.n, k), -1, dtype=np.int64)
-        self.offer_depot = np.full((self.n, k), -1, dtype=np.int64)
-        self.offer_eta = np.zeros((self.n, k))
-        self.offer_valid = np.zeros((self.n, k), dtype=bool)
-        self.offer_contention = np.zeros((self.n, k))
+        self.offers[:] = -1
+        self.offer_depot[:] = -1
+        self.offer_eta[:] = 0.0
+        self.offer_valid[:] = False
+        self.offer_contention[:] = 0.0
         deciding = np.flatnonzero(self.needs_decision)
         avail = self.available_tasks()
         if not deciding.size or not avail.size:
             return
-        mode = self.cfg.decision.offer
-        n_prio = {"priority": k, "eta": 0, "mixed": (k + 1) // 2}[mode]
-        place_xy = self.layout.block_xy[avail]
-        up = ~DOWN[self.status]
-        dist_all = np.linalg.norm(self.pos[:, None, :] - place_xy[None], axis=-1)
+        n_prio = {"priority": k, "eta": 0, "mixed": (k + 1) // 2}[self.cfg.decision.offer]
+        eta, depot, need = self.task_estimates(deciding, avail)
+        key = eta.copy()
+        key[:, :n_prio] = -np.inf  # avail is sorted by priority already
+        sel = np.argsort(key, axis=1, kind="stable")[:, :k]  # (R, m)
+        m = sel.shape[1]
+        take = lambda x: np.take_along_axis(x, sel, axis=1)  # noqa: E731
         critical = self.battery < self._critical_energy()
-        for r in deciding:
-            eta, depot, need = self.task_estimates(r, avail)
-            chosen = list(range(min(n_prio, len(avail))))  # avail is sorted by priority already
-            for j in np.argsort(eta, kind="stable"):
-                if len(chosen) >= k:
-                    break
-                if j not in chosen:
-                    chosen.append(int(j))
-            sel = np.array(chosen, dtype=np.int64)
-            m = len(sel)
-            self.offers[r, :m] = avail[sel]
-            self.offer_depot[r, :m] = depot[sel]
-            self.offer_eta[r, :m] = eta[sel]
-            self.offer_valid[r, :m] = (need[sel] <= self.battery[r]) & ~critical[r]
-            closer = (dist_all[:, sel] < dist_all[r, sel][None]) & up[:, None]
-            self.offer_contention[r, :m] = closer.sum(axis=0)
+        self.offers[deciding, :m] = avail[sel]
+        self.offer_depot[deciding, :m] = take(depot)
+        self.offer_eta[deciding, :m] = take(eta)
+        self.offer_valid[deciding, :m] = (take(need) <= self.battery[deciding, None]) & ~critical[deciding, None]
+        dist = np.linalg.norm(self.pos[:, None, :] - self.layout.block_xy[avail][None], axis=-1)  # (n, T)
+        others = dist[:, sel]  # (n, R, m)
+        own = np.take_along_axis(dist[deciding], sel, axis=1)
+        up = ~DOWN[self.status]
+        self.offer_contention[deciding, :m] = ((others < own[None]) & up[:, None, None]).sum(axis=0)
 
     # ------------------------------------------------------------------ step
     def _zero_events(self) -> dict[str, np.ndarray]:
@@ -398,23 +390,28 @@ class Site:
 
     def step(self, actions: np.ndarray) -> dict[str, np.ndarray]:
         """Apply one action per robot, advance to the next decision epoch, return event counters."""
+        return step_sites(self.store, [self.row], np.asarray(actions)[None])[0]
+
+    def begin_step(self, actions: np.ndarray) -> None:
+        """First half of a step (see :func:`step_sites`): apply the actions."""
         actions = np.asarray(actions, dtype=np.int64).reshape(self.n)
         self._step_events = self._zero_events()
-        energy0 = self.energy.sum(axis=1)
-        placed0 = self.n_placed
-        t0 = self.time
+        self._energy0 = self.energy.sum(axis=1)
+        self._placed0 = self.n_placed
+        self._t0 = self.time
         self._apply_actions(actions)
-        if not self.needs_decision.any():
-            self._advance()
+
+    def end_step(self) -> dict[str, np.ndarray]:
+        """Second half of a step, after the physics advanced: event counters and fresh offers."""
         ev = self._step_events
-        ev["elapsed"][:] = self.time - t0
-        ev["energy"][:] = self.energy.sum(axis=1) - energy0
-        ev["team_progress"][:] = (self.n_placed - placed0) / self.n_blocks
+        ev["elapsed"][:] = self.time - self._t0
+        ev["energy"][:] = self.energy.sum(axis=1) - self._energy0
+        ev["team_progress"][:] = (self.n_placed - self._placed0) / self.n_blocks
         self._compute_offers()
         return ev
 
     def _apply_actions(self, actions: np.ndarray) -> None:
-        mask = self.action_mask()
+        mask = self.mask
         legal = mask[np.arange(self.n), np.clip(actions, 0, self.n_actions - 1)] & (actions >= 0) & (
             actions < self.n_actions
         )
@@ -457,7 +454,7 @@ class Site:
 
     def _start_recharge(self, r: int) -> None:
         lay = self.layout
-        dist = np.array([lay.path_length(self.pos[r], c) for c in lay.chargers])
+        dist = lay.path_lengths(self.pos[r], lay.chargers)[0]
         typical = 0.5 * self.cfg.robot.battery_capacity / self.cfg.site.charge_power
         cost = dist / self.cfg.robot.max_speed + self.charger_load * typical / self.cfg.site.charger_capacity
         c = int(cost.argmin())
@@ -482,91 +479,11 @@ class Site:
         self.waypoint_rest[r] = sum(float(np.linalg.norm(b - a)) for a, b in zip(path, path[1:]))
         self.has_more[r] = len(path) > 1
 
-    # ------------------------------------------------------------------ advance
-    def _advance(self) -> None:
-        """Simulate until a robot needs a decision, ``physics.max_interval`` has passed (a soft end:
-        a physics substep may overrun it), the structure is complete or the time limit is hit."""
-        limit = self.time_limit
-        t_end = min(self.time + self.cfg.physics.max_interval, limit)
-        dt = self.cfg.physics.dt
-        while self.time < t_end - _EPS and not self.terminated:
-            moving = MOVING[self.status]
-            if moving.any():
-                h = min(dt, limit - self.time)
-                # pymunk's overlap correction scales with 1/h: never step it for a sliver of time
-                stepped = h >= _MIN_SUBSTEP * dt
-                if stepped:
-                    self._physics_substep(h, moving)
-                else:
-                    self._accrue(h)
-                self.time += h
-                if stepped:
-                    self._check_arrivals(moving & MOVING[self.status])
-            else:
-                h = max(min(self._next_event_time(), t_end) - self.time, 0.0)
-                self._accrue(h)
-                self.time += h
-            self._process_timers()
-            if (self.status == Status.IDLE).any():
-                break
 
-    def _next_event_time(self) -> float:
-        t = float(self.timer_end.min())
-        if self._fault_i < len(self._fault_events):
-            t = min(t, self._fault_events[self._fault_i][0])
-        return min(t, self._next_broadcast)
-
-    def _accrue(self, h: float, motion: np.ndarray | None = None) -> None:
-        """Idle power, motion energy, charging and time bookkeeping over ``h`` seconds."""
-        if h <= 0:
-            return
-        cfg = self.cfg
-        status = self.status
-        down = DOWN[status]
-        idle = np.where(down, 0.0, cfg.energy.idle_power * h)
-        self.energy[:, 1] += idle
-        self.battery -= idle
-        if motion is not None:
-            self.energy[:, 0] += motion
-            self.battery -= motion
-        charging = status == Status.CHARGING
-        if charging.any():
-            self.battery += charging * (cfg.site.charge_power * h)
-        self.work_time += WORKING[status] * h
-        self.idle_time += IDLING[status] * h
-        self.down_time += down * h
-        if self.battery.min() <= 0.0 or charging.any():
-            self._check_battery()
-
-    def _check_battery(self) -> None:
-        np.clip(self.battery, 0.0, self.cfg.robot.battery_capacity, out=self.battery)
-        for r in np.flatnonzero((self.battery <= 0.0) & ~DOWN[self.status]):
-            self._take_down(int(r), Status.DEAD)
-
-    def _physics_substep(self, h: float, moving: np.ndarray) -> None:
-        cfg = self.cfg
-        v_max, a_max = cfg.robot.max_speed, cfg.robot.max_accel
-        delta = self.waypoint - self.pos
-        dist = np.sqrt((delta * delta).sum(axis=1))
-        passed = moving & self.has_more & (dist < _WAYPOINT_RADIUS)
-        if passed.any():
-            for r in np.flatnonzero(passed):
-                self.paths[r].pop(0)
-                self._set_waypoint(int(r))
-            delta = self.waypoint - self.pos
-            dist = np.sqrt((delta * delta).sum(axis=1))
-        direction = delta / np.maximum(dist, _EPS)[:, None]
-        side = self.time < self.sidestep_until
-        if side.any():
-            ang = side * self.side_sign * _SIDESTEP_ANGLE
-            c, sn = np.cos(ang), np.sin(ang)
-            dx, dy = direction[:, 0].copy(), direction[:, 1]
-            direction = np.stack([c * dx - sn * dy, sn * dx + c * dy], axis=1)
-        speed = np.minimum(v_max, np.sqrt(2 * a_max * (dist + self.waypoint_rest))) * moving
-        dv = direction * speed[:, None] - self.vel
-        dv_norm = np.sqrt((dv * dv).sum(axis=1))
-        cmd = (self.vel + dv * np.minimum(1.0, a_max * h / np.maximum(dv_norm, _EPS))[:, None]) * moving[:, None]
-        prev2 = (self.vel * self.vel).sum(axis=1)
+    # ------------------------------------------------------------------ called by physics.advance
+    def physics_step(self, cmd: np.ndarray, h: float) -> None:
+        """Command the robots' velocities (n, 2), step this site's pymunk world by ``h`` seconds
+        and read back where the robots are and how fast they go."""
         self._native_vel[self._rows] = cmd[self._robots]
         self._vel_buf.set_float_buf(self._native_vel)
         pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._vel_buf)
@@ -578,36 +495,25 @@ class Site:
         native = native.reshape(self._native_count, 4)[self._rows]
         self.pos[self._robots] = native[:, 0:2]
         self.vel[self._robots] = native[:, 2:4]
-        e = cfg.energy
-        cmd2 = (cmd * cmd).sum(axis=1)
-        rolling = e.rolling_coeff * e.gravity * h * np.sqrt(cmd2)
-        kinetic = np.maximum(0.5 * (cmd2 - prev2), 0.0)
-        self._accrue(h, motion=self.mass * (rolling + kinetic) * moving / e.drive_efficiency)
-        actual2 = (self.vel * self.vel).sum(axis=1)
-        stalled = moving & (actual2 < (_STALL_SPEED * np.maximum(speed, 0.25)) ** 2)
-        self.stall_time = (self.stall_time + h) * stalled
-        self.pose_stall = (self.pose_stall + h) * stalled
-        self.errand_stall += h * stalled
-        start_side = self.stall_time > _STALL_TIME
-        if start_side.any():
-            self.sidestep_until[start_side] = self.time + _SIDESTEP_TIME
-            self.stall_time[start_side] = 0.0
 
-    def _check_arrivals(self, moving: np.ndarray) -> None:
-        """Robots that reached their goal start their next phase; robots stalled on one errand for
-        ``_ERRAND_TIMEOUT`` s give it up (the task became impossible) and need a decision."""
-        to_goal = self.goal - self.pos
-        goal_dist = np.sqrt((to_goal * to_goal).sum(axis=1))
-        arrived = moving & (goal_dist <= self.goal_radius)
-        placing = moving & (self.status == Status.TO_SITE)
-        arrived |= placing & (self.pose_stall >= _POSE_STALL_TIME) & (goal_dist <= _POSE_NEAR)
-        if (arrived & placing).any():  # the arm must reach the block from where the robot stands
-            gap = np.linalg.norm(self.layout.block_xy[np.maximum(self.task, 0)] - self.pos, axis=1)
-            arrived &= ~placing | (gap <= self.cfg.robot.reach)
-        for r in np.flatnonzero(arrived):
+    def next_waypoint(self, r: int) -> None:
+        """Robot ``r`` passed its intermediate waypoint: head for the next one."""
+        self.paths[r].pop(0)
+        self._set_waypoint(r)
+
+    def handle_arrivals(self, arrived: np.ndarray, give_up: np.ndarray) -> None:
+        """Robots that reached their goal start their next phase; robots stalled too long on one
+        errand give it up (the task became impossible) and need a decision."""
+        for r in arrived:
             self._arrive(int(r))
-        for r in np.flatnonzero(moving & ~arrived & (self.errand_stall > _ERRAND_TIMEOUT)):
+        for r in give_up:
             self._give_up(int(r))
+
+    def check_battery(self) -> None:
+        """Clamp batteries to [0, capacity]; a robot whose battery ran out is dead."""
+        np.clip(self.battery, 0.0, self.cfg.robot.battery_capacity, out=self.battery)
+        for r in np.flatnonzero((self.battery <= 0.0) & ~DOWN[self.status]):
+            self._take_down(int(r), Status.DEAD)
 
     def _give_up(self, r: int) -> None:
         self._abandon(r, Status.IDLE)
@@ -637,7 +543,7 @@ class Site:
             lift = self.lift_energy[t]
             self.energy[r, 2] += lift
             self.battery[r] -= lift
-            self._check_battery()
+            self.check_battery()
 
     def _stop(self, r: int, status: int) -> None:
         self.status[r] = status
@@ -663,7 +569,8 @@ class Site:
                 rate = cfg.site.charge_power - cfg.energy.idle_power
                 self.timer_end[r] = self.time + (cfg.robot.battery_capacity - self.battery[r]) / rate
 
-    def _process_timers(self) -> None:
+    def process_timers(self) -> None:
+        """Fire what is due now: faults, broadcasts, and the timers of timed phases."""
         self._process_faults()
         self._process_broadcasts()
         due = np.flatnonzero(self.timer_end <= self.time + _EPS)
@@ -802,6 +709,11 @@ class Site:
                     self.status[r] = Status.IDLE
             else:
                 self._take_down(r, Status.DEAD if kind == "die" else Status.FAILED)
+        self._sync_next_fault()
+
+    def _sync_next_fault(self) -> None:
+        events, i = self._fault_events, self._fault_i
+        self.store.next_fault[self.row] = events[i][0] if i < len(events) else np.inf
 
     def _process_broadcasts(self) -> None:
         while self._next_broadcast <= self.time + _EPS:

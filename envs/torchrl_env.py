@@ -10,7 +10,6 @@ sub-env index and its episode count, so runs are reproducible for any B.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -21,7 +20,7 @@ from torchrl.data import Binary, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from .config import SiteConfig, load_scenario
-from .core import EnvCore, Transition
+from .core import BatchCore, Transition
 from .keys import (
     ACTION,
     ACTION_MASK,
@@ -34,7 +33,7 @@ from .keys import (
     TERMINATED,
     TRUNCATED,
 )
-from .site import EVENT_NAMES
+from .codes import EVENT_NAMES
 from .structure import load_structure
 
 
@@ -52,21 +51,20 @@ class ConstructionTorchEnv(EnvBase):
             raise ValueError(f"batch_size: at most one dimension (B,), got {tuple(batch_size)}")
         super().__init__(device=device, batch_size=batch_size)
         self.cfg = cfg
-        structure = load_structure(cfg.structure)
         n_sites = batch_size[0] if batch_size else 1
-        self.cores = [EnvCore(cfg, structure) for _ in range(n_sites)]
+        self.core = BatchCore(cfg, load_structure(cfg.structure), n_sites)
         self.n_agents = cfg.n_robots
         self._episodes = np.zeros(n_sites, dtype=np.int64)
         self._base_seed = 0
-        self._last: list[Transition | None] = [None] * n_sites
+        self._last: Transition | None = None
         self._make_specs()
 
     # ------------------------------------------------------------------ specs
     def _make_specs(self) -> None:
         bs = self.batch_size
         n = self.n_agents
-        core = self.cores[0]
-        n_act = core.site.n_actions
+        core = self.core
+        n_act = core.sites[0].n_actions
         agent_shape = (*bs, n)
         events = Composite({name: Unbounded((*agent_shape, 1)) for name in EVENT_NAMES}, shape=agent_shape)
         self.observation_spec = Composite(
@@ -104,38 +102,32 @@ class ConstructionTorchEnv(EnvBase):
         )
 
     # ------------------------------------------------------------------ helpers
-    def _pack(self, transitions: list[Transition], with_reward: bool) -> TensorDict:
-        n = self.n_agents
-        stack = lambda xs: np.stack(xs) if self.batch_size else xs[0]  # noqa: E731
-        obs = torch.from_numpy(stack([t.observation for t in transitions]))
-        mask = torch.from_numpy(stack([t.action_mask for t in transitions]))
-        state = torch.from_numpy(stack([t.state for t in transitions]))
-        events = {
-            name: torch.from_numpy(stack([t.events[name] for t in transitions])).unsqueeze(-1) for name in EVENT_NAMES
-        }
-        term = torch.from_numpy(stack([np.array([t.terminated]) for t in transitions]))
-        trunc = torch.from_numpy(stack([np.array([t.truncated and not t.terminated]) for t in transitions]))
-        done = term | trunc
+    def _pack(self, tr: Transition, with_reward: bool) -> TensorDict:
         bs = self.batch_size
-        agent_shape = (*bs, n)
+        squeeze = (lambda x: x) if bs else (lambda x: x[0])  # noqa: E731
+        agent_shape = (*bs, self.n_agents)
+        events = {name: torch.from_numpy(squeeze(tr.events[name])).unsqueeze(-1) for name in EVENT_NAMES}
+        term = torch.from_numpy(squeeze(tr.terminated[:, None]))
+        trunc = torch.from_numpy(squeeze((tr.truncated & ~tr.terminated)[:, None]))
+        done = term | trunc
 
         def per_agent(x: torch.Tensor) -> torch.Tensor:
             return x.unsqueeze(-2).expand(*agent_shape, 1).clone()
 
         group: dict[str, Any] = {
-            OBSERVATION: obs,
-            ACTION_MASK: mask,
+            OBSERVATION: torch.from_numpy(squeeze(tr.observation)),
+            ACTION_MASK: torch.from_numpy(squeeze(tr.action_mask)),
             EVENTS: TensorDict(events, batch_size=agent_shape),
             DONE: per_agent(done),
             TERMINATED: per_agent(term),
             TRUNCATED: per_agent(trunc),
         }
         if with_reward:
-            group[REWARD] = torch.from_numpy(stack([t.reward for t in transitions])).unsqueeze(-1)
+            group[REWARD] = torch.from_numpy(squeeze(tr.reward)).unsqueeze(-1)
         return TensorDict(
             {
                 GROUP: TensorDict(group, batch_size=agent_shape),
-                STATE: state,
+                STATE: torch.from_numpy(squeeze(tr.state)),
                 DONE: done,
                 TERMINATED: term,
                 TRUNCATED: trunc,
@@ -144,9 +136,30 @@ class ConstructionTorchEnv(EnvBase):
             device=self.device,
         )
 
+    def _merge(self, rows: np.ndarray, tr: Transition) -> Transition:
+        """The last transition of every sub-env, with ``tr`` at ``rows``; sub-envs not at ``rows``
+        (finished, waiting for their reset) keep their last state with zero reward and events."""
+        last = self._last
+        if last is None:
+            return tr
+        out = Transition(
+            observation=last.observation.copy(),
+            action_mask=last.action_mask.copy(),
+            state=last.state.copy(),
+            events={k: np.zeros_like(v) for k, v in last.events.items()},
+            reward=np.zeros_like(last.reward),
+            terminated=last.terminated.copy(),
+            truncated=last.truncated.copy(),
+        )
+        for name in ("observation", "action_mask", "state", "reward", "terminated", "truncated"):
+            getattr(out, name)[rows] = getattr(tr, name)
+        for k, v in tr.events.items():
+            out.events[k][rows] = v
+        return out
+
     def _reset_which(self, tensordict: TensorDictBase | None) -> np.ndarray:
-        n_sites = len(self.cores)
-        if tensordict is None:
+        n_sites = self.core.store.n_sites
+        if tensordict is None or self._last is None:
             return np.ones(n_sites, dtype=bool)
         flags = tensordict.get("_reset", None)
         if flags is None:
@@ -159,35 +172,28 @@ class ConstructionTorchEnv(EnvBase):
 
     # ------------------------------------------------------------------ EnvBase API
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs: Any) -> TensorDictBase:
-        which = self._reset_which(tensordict)
-        for i, core in enumerate(self.cores):
-            if which[i] or self._last[i] is None:
-                self._last[i] = core.reset(episode_seed(self._base_seed, i, int(self._episodes[i])))
-                self._episodes[i] += 1
+        rows = np.flatnonzero(self._reset_which(tensordict))
+        seeds = [episode_seed(self._base_seed, int(b), int(self._episodes[b])) for b in rows]
+        self._episodes[rows] += 1
+        self._last = self._merge(rows, self.core.reset(rows, seeds))
         return self._pack(self._last, with_reward=False)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        actions = tensordict.get((GROUP, ACTION)).reshape(len(self.cores), self.n_agents).cpu().numpy()
-        self._last = [
-            self._idle(last) if last.terminated or last.truncated else core.step(actions[i])
-            for i, (core, last) in enumerate(zip(self.cores, self._last))
-        ]
+        n_sites = self.core.store.n_sites
+        actions = tensordict.get((GROUP, ACTION)).reshape(n_sites, self.n_agents).cpu().numpy()
+        rows = np.flatnonzero(~(self._last.terminated | self._last.truncated))
+        self._last = self._merge(rows, self.core.step(rows, actions[rows]))
         return self._pack(self._last, with_reward=True)
-
-    @staticmethod
-    def _idle(last: Transition) -> Transition:
-        """A finished sub-env stepped before its reset stays as it is, with zero reward and events."""
-        return replace(last, reward=np.zeros_like(last.reward), events={k: np.zeros_like(v) for k, v in last.events.items()})
 
     def _set_seed(self, seed: int | None) -> None:
         self._base_seed = 0 if seed is None else int(seed)
         self._episodes[:] = 0
-        self._last = [None] * len(self.cores)
+        self._last = None
 
     @property
     def sites(self) -> list:
         """The underlying :class:`~arl.envs.site.Site` objects, one per batch entry."""
-        return [core.site for core in self.cores]
+        return self.core.sites
 
 
 def make_env(

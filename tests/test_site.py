@@ -178,23 +178,18 @@ def test_timed_phases_last_their_configured_time():
     task = site.cfg.task
     entered = {}
     durations = []
+    serve, finish = site._serve_depot, site._finish_pick
 
-    def check(s):
-        for r in range(s.n):
-            st = int(s.status[r])
-            if st == Status.PICKING and r not in entered:
-                entered[r] = s.time
-            elif st != Status.PICKING and r in entered:
-                durations.append(s.time - entered.pop(r))
+    def spy_serve(d):
+        serve(d)
+        for r in np.flatnonzero(site.status == Status.PICKING):
+            entered.setdefault(int(r), site.time)
 
-    orig = site._process_timers
+    def spy_finish(r):
+        durations.append(site.time - entered.pop(r))
+        finish(r)
 
-    def spy():
-        check(site)
-        orig()
-        check(site)
-
-    site._process_timers = spy
+    site._serve_depot, site._finish_pick = spy_serve, spy_finish
     run_random(site, seed=0)
     assert len(durations) > 50
     assert min(durations) >= task.pick_time - 1e-6

@@ -137,5 +137,5 @@ def test_state_ablation_trains_with_the_smaller_observation(tmp_path):
     train = TrainConfig(n_envs=2, steps_per_env=8, iterations=2, eval_every=2, eval_episodes=1, progress=False)
     t = Trainer(site, "iql", algorithm_config("iql", {"batch_size": 16}), PAPER, train, tmp_path, loggers=[])
     full = Trainer(load_scenario("site_small"), "iql", algorithm_config("iql", {"batch_size": 16}), PAPER, train, tmp_path / "f", loggers=[])
-    assert t.meta()["n_obs"] == full.meta()["n_obs"] - full.env.base_env.cores[0].obs.global_size
+    assert t.meta()["n_obs"] == full.meta()["n_obs"] - full.env.base_env.core.obs.global_size
     assert t.train().iteration == 2

@@ -1,0 +1,53 @@
+"""Integer codes of robot status and block state, and boolean lookup tables over them.
+
+Plain ints rather than enums: enum member lookup is too slow for the vectorized physics loop, and
+``TABLE[status]`` classifies a whole (B, N) status array in one numpy call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class Status:
+    """Robot status codes."""
+
+    IDLE = 0  # needs a decision
+    TO_DEPOT = 1
+    QUEUE_DEPOT = 2
+    PICKING = 3
+    TO_SITE = 4
+    PLACING = 5
+    TO_CHARGER = 6
+    QUEUE_CHARGER = 7
+    CHARGING = 8
+    WAITING = 9
+    FAILED = 10  # temporarily down, will be repaired
+    DEAD = 11  # failed for good, or battery depleted
+
+
+STATUS_NAMES = tuple(n for n, _ in sorted(((k.lower(), v) for k, v in vars(Status).items() if k.isupper()), key=lambda kv: kv[1]))
+N_STATUS = len(STATUS_NAMES)
+
+
+class BlockState:
+    """Block (task) state codes."""
+
+    LOCKED = 0  # its support is not placed yet
+    OPEN = 1  # available: supported and nobody has claimed it
+    CLAIMED = 2  # a robot is on its way to fetch it
+    CARRIED = 3  # on a robot
+    PLACED = 4
+
+
+def _lookup(*codes: int) -> np.ndarray:
+    table = np.zeros(N_STATUS, dtype=bool)
+    table[list(codes)] = True
+    return table
+
+
+MOVING = _lookup(Status.TO_DEPOT, Status.TO_SITE, Status.TO_CHARGER)
+DOWN = _lookup(Status.FAILED, Status.DEAD)
+WORKING = _lookup(Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING, Status.TO_SITE, Status.PLACING)
+IDLING = _lookup(Status.IDLE, Status.WAITING)
+EVENT_NAMES = ("tasks_completed", "elapsed", "progress", "team_progress", "energy", "conflicts")
