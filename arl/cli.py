@@ -56,10 +56,12 @@ class FailureScenario(FaultConfig):
 
 def register_schemas() -> None:
     """Register the typed schemas the ``env/`` and ``failures/`` YAMLs build on, so Hydra knows
-    every field (any can be overridden on any scenario) and checks its type."""
+    every field (any can be overridden on any scenario) and checks its type; and the resolver
+    that puts a multirun's record in its output folder, never in the working directory."""
     store = ConfigStore.instance()
     store.store(group="env", name="site_schema", node=SiteConfig)
     store.store(group="failures", name="failures_schema", node=FailureScenario)
+    OmegaConf.register_new_resolver("sweep_dir", lambda output: "outputs/multirun" if output is None else output, replace=True)
 
 
 register_schemas()

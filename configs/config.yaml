@@ -40,6 +40,6 @@ overwrite: false  # allow writing into an existing, non-empty output folder (or 
 
 hydra:
   run: {dir: .}
-  sweep: {dir: ., subdir: .}
+  sweep: {dir: '${sweep_dir:${output}}', subdir: .}  # where Hydra records a multirun (multirun.yaml)
   output_subdir: null
   job: {chdir: false}

@@ -50,4 +50,6 @@ MOVING = _lookup(Status.TO_DEPOT, Status.TO_SITE, Status.TO_CHARGER)
 DOWN = _lookup(Status.FAILED, Status.DEAD)
 WORKING = _lookup(Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING, Status.TO_SITE, Status.PLACING)
 IDLING = _lookup(Status.IDLE, Status.WAITING)
+PHASE = np.stack([WORKING, IDLING, DOWN], axis=1).astype(float)  # (N_STATUS, 3): which clock runs
+UP = (~DOWN).astype(float)  # 1.0 where a robot draws idle power
 EVENT_NAMES = ("tasks_completed", "elapsed", "progress", "team_progress", "energy", "conflicts")

@@ -75,9 +75,8 @@ class ObservationBuilder:
         self.global_size = GLOBAL_HEAD + o.n_layer_bins + 1 if o.use_global else 0
         self.size = self.local_size + self.task_size + self.global_size
         self.state_size = _OWN * self.n + GLOBAL_HEAD + o.n_layer_bins
-        site = store.sites[0]
-        self.column_xy = site.column_xy
-        self.block_z = site.block_z
+        self.column_xy = store.column_xy
+        self.block_z = store.block_z
         self.height_scale = store.structure.n_layers * store.structure.block_size
 
     # ------------------------------------------------------------------ parts

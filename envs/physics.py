@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .codes import DOWN, IDLING, MOVING, WORKING, Status
+from .codes import DOWN, MOVING, PHASE, UP, Status
 from .store import SiteStore
 
 EPS = 1e-9
@@ -116,12 +116,12 @@ def _motion_energy(store: SiteStore, cmd: np.ndarray, prev2: np.ndarray, h: np.n
 
 
 def _accrue(store: SiteStore, h: np.ndarray, motion: np.ndarray | None) -> None:
-    """Idle power, motion energy, charging and time bookkeeping over each site's ``h`` seconds."""
+    """Idle power, motion energy, charging and time bookkeeping over each site's ``h`` seconds;
+    batteries are kept within [0, capacity] and a robot whose battery ran out is dead."""
     cfg = store.cfg
     status = store.status
-    down = DOWN[status]
     hh = h[:, None]
-    idle = np.where(down, 0.0, cfg.energy.idle_power * hh)
+    idle = UP[status] * (cfg.energy.idle_power * hh)
     store.energy[..., 1] += idle
     store.battery -= idle
     if motion is not None:
@@ -129,12 +129,12 @@ def _accrue(store: SiteStore, h: np.ndarray, motion: np.ndarray | None) -> None:
         store.battery -= motion
     charging = status == Status.CHARGING
     store.battery += charging * (cfg.site.charge_power * hh)
-    store.work_time += WORKING[status] * hh
-    store.idle_time += IDLING[status] * hh
-    store.down_time += down * hh
-    check = (h > 0) & ((store.battery.min(axis=1) <= 0.0) | charging.any(axis=1))
-    for b in np.flatnonzero(check):
-        store.sites[b].check_battery()
+    store.phase_time += PHASE[status] * hh[..., None]
+    np.clip(store.battery, 0.0, cfg.robot.battery_capacity, out=store.battery)
+    dying = (store.battery <= 0.0) & ~DOWN[status]
+    if dying.any():
+        for b in np.flatnonzero(dying.any(axis=1)):
+            store.sites[b].check_battery()
 
 
 def _update_stalls(store: SiteStore, stepped: np.ndarray, moving: np.ndarray, speed: np.ndarray, h: np.ndarray) -> None:

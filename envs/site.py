@@ -26,6 +26,7 @@ from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WO
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
 from .layout import SiteLayout
+from .offers import compute_offers, critical_energy
 from .physics import EPS as _EPS
 from .physics import advance
 from .store import GLOBAL_HEAD, SiteStore
@@ -39,20 +40,6 @@ __all__ = [
 SERVICE_RADIUS = 1.5  # a robot this close to a depot or charger joins its queue (m)
 
 
-def _charger_energy(cfg: SiteConfig, dist: np.ndarray | float) -> np.ndarray:
-    """Energy (J) to drive ``dist`` metres unloaded at full speed, idle power included."""
-    e = cfg.energy
-    rolling = e.rolling_coeff * cfg.robot.mass * e.gravity * np.asarray(dist) / e.drive_efficiency
-    return rolling + e.idle_power * np.asarray(dist) / cfg.robot.max_speed
-
-
-def critical_energy(cfg: SiteConfig, layout: SiteLayout, pos: np.ndarray) -> np.ndarray:
-    """Battery level (J) below which a robot at ``pos`` (..., 2) must head for a charger: twice
-    the reserve plus 1.5 times the energy to reach the nearest one."""
-    d = np.linalg.norm(pos[..., None, :] - layout.chargers, axis=-1).min(axis=-1)
-    return 2 * cfg.robot.battery_reserve * cfg.robot.battery_capacity + 1.5 * _charger_energy(cfg, d)
-
-
 def action_masks(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarray:
     """(len(rows), n, K+3) bool: the legal actions of every robot of the sites at ``rows``."""
     cfg = store.cfg
@@ -60,7 +47,7 @@ def action_masks(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarr
     wait, recharge, cont = k, k + 1, k + 2
     deciding = store.status[rows] == Status.IDLE
     battery = store.battery[rows]
-    critical = battery < critical_energy(cfg, store.layout, store.pos[rows])
+    critical = battery < critical_energy(store, store.pos[rows])
     mask = np.zeros((*deciding.shape, k + 3), dtype=bool)
     mask[..., :k] = store.offer_valid[rows] & deciding[..., None]
     mask[..., wait] = deciding & ~critical
@@ -80,6 +67,7 @@ def step_sites(store: SiteStore, rows: Sequence[int] | np.ndarray, actions: np.n
         site.begin_step(a)
     advance(store, rows[~(store.status[rows] == Status.IDLE).any(axis=1)])
     events = [site.end_step() for site in sites]
+    compute_offers(store, rows)
     store.mask[rows] = action_masks(store, rows)
     return events
 
@@ -111,7 +99,7 @@ class Site:
         self.WAIT, self.RECHARGE, self.CONTINUE = self.k, self.k + 1, self.k + 2
         s = self.structure
         self.n_blocks = s.n_blocks
-        self.block_z = s.cells[:, 2].copy()
+        self.block_z = store.block_z
         self.above = np.full(self.n_blocks, -1, dtype=np.int64)
         has_support = s.support >= 0
         self.above[s.support[has_support]] = np.flatnonzero(has_support)
@@ -120,13 +108,8 @@ class Site:
             [index[n] for n in ((x + 1, y, z), (x - 1, y, z), (x, y + 1, z), (x, y - 1, z)) if n in index]
             for x, y, z in s.cells.tolist()
         ]
-        columns = {}
-        self.block_column = np.array([columns.setdefault((x, y), len(columns)) for x, y, _ in s.cells.tolist()])
-        self.column_xy = np.zeros((len(columns), 2))
-        self.column_xy[self.block_column] = self.layout.block_xy
-        # lifting a block raises its centre of mass from the ground to its place: m g (z + 1/2) b
-        centre = self.layout.block_height - self.structure.block_size / 2
-        self.lift_energy = self.structure.block_mass * cfg.energy.gravity * centre / cfg.energy.lift_efficiency
+        self.block_column, self.column_xy = store.block_column, store.column_xy
+        self.lift_energy = store.lift_energy
         self.time_limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
         store.time_limit[row] = self.time_limit
         self.substeps = 0  # physics substeps taken over the Site's lifetime (for benchmarks)
@@ -320,69 +303,11 @@ class Site:
         """(n, K+3) bool: legal actions per robot."""
         return action_masks(self.store, [self.row])[0]
 
-    def _critical_energy(self) -> np.ndarray:
-        return critical_energy(self.cfg, self.layout, self.pos)
-
-    def task_estimates(self, robots: np.ndarray, tasks: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(len(robots), len(tasks)) estimated completion time (s), best depot, and energy needed
-        (J, incl. the way to a charger and the reserve) for each of ``robots`` doing each task."""
-        cfg = self.cfg
-        lay = self.layout
-        v, a = cfg.robot.max_speed, cfg.robot.max_accel
-        dist = lay.path_lengths(self.pos[robots], lay.depots)  # (R, D)
-        wait = self.depot_load * cfg.task.pick_time / cfg.site.depot_capacity
-        carry = lay.carry_dist[:, tasks]  # (D, T)
-        accel_penalty = v / a  # two legs, each loses v/(2a) accelerating and v/(2a) braking
-        total = (dist[:, :, None] + carry[None]) / v + wait[None, :, None]
-        depot = total.argmin(axis=1)  # (R, T)
-        pick = lambda x: np.take_along_axis(x, depot[:, None, :], axis=1)[:, 0]  # noqa: E731
-        z = self.block_z[tasks]
-        handling = cfg.task.pick_time + cfg.task.place_time + z * cfg.task.lift_time_per_layer
-        eta = pick(total) + handling + 2 * accel_penalty
-        e = cfg.energy
-        g, m, mb = e.gravity, cfg.robot.mass, self.structure.block_mass
-        to_depot = np.take_along_axis(dist, depot, axis=1)
-        roll = e.rolling_coeff * g * (m * to_depot + (m + mb) * pick(np.broadcast_to(carry, total.shape))) / e.drive_efficiency
-        kinetic = (m + (m + mb)) * v * v / 2 / e.drive_efficiency
-        lift = self.lift_energy[tasks]
-        pose = lay.best_pose[depot, tasks]
-        home = _charger_energy(cfg, lay.pose_charger_dist[pose])
-        need = roll + kinetic + lift + e.idle_power * eta + home + cfg.robot.battery_reserve * cfg.robot.battery_capacity
-        return eta, depot, need
-
     def available_tasks(self) -> np.ndarray:
         return np.flatnonzero(self.block_state == BlockState.OPEN)
 
     def _compute_offers(self) -> None:
-        """Fill the K candidate slots of every deciding robot (others get empty slots): the
-        ``n_prio`` highest-priority open tasks, then the soonest-done others."""
-        k = self.k
-        self.offers[:] = -1
-        self.offer_depot[:] = -1
-        self.offer_eta[:] = 0.0
-        self.offer_valid[:] = False
-        self.offer_contention[:] = 0.0
-        deciding = np.flatnonzero(self.needs_decision)
-        avail = self.available_tasks()
-        if not deciding.size or not avail.size:
-            return
-        n_prio = {"priority": k, "eta": 0, "mixed": (k + 1) // 2}[self.cfg.decision.offer]
-        eta, depot, need = self.task_estimates(deciding, avail)
-        key = eta.copy()
-        key[:, :n_prio] = -np.inf  # avail is sorted by priority already
-        sel = np.argsort(key, axis=1, kind="stable")[:, :k]  # (R, m)
-        m = sel.shape[1]
-        take = lambda x: np.take_along_axis(x, sel, axis=1)  # noqa: E731
-        critical = self.battery < self._critical_energy()
-        self.offers[deciding, :m] = avail[sel]
-        self.offer_depot[deciding, :m] = take(depot)
-        self.offer_eta[deciding, :m] = take(eta)
-        self.offer_valid[deciding, :m] = (take(need) <= self.battery[deciding, None]) & ~critical[deciding, None]
-        dist = np.linalg.norm(self.pos[:, None, :] - self.layout.block_xy[avail][None], axis=-1)  # (n, T)
-        others = dist[:, sel]  # (n, R, m)
-        own = np.take_along_axis(dist[deciding], sel, axis=1)
-        up = ~DOWN[self.status]
-        self.offer_contention[deciding, :m] = ((others < own[None]) & up[:, None, None]).sum(axis=0)
+        compute_offers(self.store, [self.row])
 
     # ------------------------------------------------------------------ step
     def _zero_events(self) -> dict[str, np.ndarray]:
@@ -402,12 +327,11 @@ class Site:
         self._apply_actions(actions)
 
     def end_step(self) -> dict[str, np.ndarray]:
-        """Second half of a step, after the physics advanced: event counters and fresh offers."""
+        """Second half of a step, after the physics advanced: the step's event counters."""
         ev = self._step_events
         ev["elapsed"][:] = self.time - self._t0
         ev["energy"][:] = self.energy.sum(axis=1) - self._energy0
         ev["team_progress"][:] = (self.n_placed - self._placed0) / self.n_blocks
-        self._compute_offers()
         return ev
 
     def _apply_actions(self, actions: np.ndarray) -> None:
@@ -484,7 +408,8 @@ class Site:
     def physics_step(self, cmd: np.ndarray, h: float) -> None:
         """Command the robots' velocities (n, 2), step this site's pymunk world by ``h`` seconds
         and read back where the robots are and how fast they go."""
-        self._native_vel[self._rows] = cmd[self._robots]
+        rows, robots = self._rows, self._robots
+        self._native_vel[rows] = cmd[robots]
         self._vel_buf.set_float_buf(self._native_vel)
         pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._vel_buf)
         self.space.step(h)
@@ -492,9 +417,9 @@ class Site:
         self._buf.clear()
         pb.get_space_bodies(self.space, self._flags, self._buf)
         native = np.frombuffer(self._buf.float_buf(), dtype=np.float64)[: 4 * self._native_count]
-        native = native.reshape(self._native_count, 4)[self._rows]
-        self.pos[self._robots] = native[:, 0:2]
-        self.vel[self._robots] = native[:, 2:4]
+        native = native.reshape(self._native_count, 4)[rows]
+        self.pos[robots] = native[:, 0:2]
+        self.vel[robots] = native[:, 2:4]
 
     def next_waypoint(self, r: int) -> None:
         """Robot ``r`` passed its intermediate waypoint: head for the next one."""
@@ -693,9 +618,14 @@ class Site:
         pb.get_space_bodies(self.space, pb.BodyFields.BODY_ID, buf)
         ids = [int(i) for i in np.frombuffer(buf.int_buf(), dtype=np.uintp)]
         self._native_count = len(ids)  # includes the static body that holds walls and blocks
-        self._rows = np.array([k for k, i in enumerate(ids) if i in self._robot_of_id], dtype=np.int64)
-        self._robots = np.array([self._robot_of_id[i] for i in ids if i in self._robot_of_id], dtype=np.int64)
+        rows = [k for k, i in enumerate(ids) if i in self._robot_of_id]
+        robots = [self._robot_of_id[i] for i in ids if i in self._robot_of_id]
         self._native_vel = np.zeros((self._native_count, 2))
+        if rows == robots == list(range(len(rows))):  # the usual order: basic slices, no gathers
+            self._rows: slice | np.ndarray = slice(0, len(rows))
+            self._robots: slice | np.ndarray = slice(0, len(rows))
+        else:
+            self._rows, self._robots = np.array(rows, dtype=np.int64), np.array(robots, dtype=np.int64)
 
     def _process_faults(self) -> None:
         while self._fault_i < len(self._fault_events) and self._fault_events[self._fault_i][0] <= self.time + _EPS:
@@ -735,7 +665,8 @@ class Site:
 
     def episode_metrics(self) -> dict[str, float]:
         """Episode-level figures so far (TCT only meaningful when the structure is complete)."""
-        alive_time = np.maximum(self.time - self.down_time, _EPS)
+        work_time, idle_time, down_time = self.phase_time.T
+        alive_time = np.maximum(self.time - down_time, _EPS)
         return {
             "time": self.time,
             "success": float(self.terminated),
@@ -749,8 +680,8 @@ class Site:
             "conflicts": float(self.total_conflicts),
             "invalid_actions": float(self.invalid_actions),
             "gave_up": float(self.gave_up),
-            "utilization": float((self.work_time / alive_time).mean()),
-            "idle_fraction": float((self.idle_time / alive_time).mean()),
-            "downtime_share": float((self.down_time / max(self.time, _EPS)).mean()),
+            "utilization": float((work_time / alive_time).mean()),
+            "idle_fraction": float((idle_time / alive_time).mean()),
+            "downtime_share": float((down_time / max(self.time, _EPS)).mean()),
             "time_limit": self.time_limit,
         }

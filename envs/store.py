@@ -30,7 +30,7 @@ def state_fields(cfg: SiteConfig, structure: Structure) -> dict[str, tuple[tuple
     f, i, b = np.float64, np.int64, np.bool_
     robot = {name: ((n,), f) for name in (
         "timer_end", "battery", "mass", "goal_radius", "waypoint_rest", "stall_time", "pose_stall", "errand_stall",
-        "sidestep_until", "side_sign", "work_time", "idle_time", "down_time", "snapshot_time",
+        "sidestep_until", "side_sign", "snapshot_time",
     )}
     robot |= {name: ((n,), i) for name in ("status", "task", "depot", "charger", "pose")}
     robot |= {name: ((n, 2), f) for name in ("pos", "vel", "goal", "waypoint")}
@@ -38,6 +38,7 @@ def state_fields(cfg: SiteConfig, structure: Structure) -> dict[str, tuple[tuple
         "carry": ((n,), b),
         "has_more": ((n,), b),
         "energy": ((n, 3), f),  # motion, idle, lift (J)
+        "phase_time": ((n, 3), f),  # seconds working (on a task), idling (waiting), down
         "snapshot": ((n, GLOBAL_HEAD + cfg.obs.n_layer_bins), f),  # last global broadcast heard
         "offers": ((n, k), i),
         "offer_depot": ((n, k), i),
@@ -61,12 +62,21 @@ def state_fields(cfg: SiteConfig, structure: Structure) -> dict[str, tuple[tuple
 
 
 class SiteStore:
-    """Shared state arrays of ``n_sites`` sites of one scenario, plus its static layout."""
+    """Shared state arrays of ``n_sites`` sites of one scenario, plus its static geometry (layout,
+    block layers and columns, lifting energies)."""
 
     def __init__(self, cfg: SiteConfig, structure: Structure, n_sites: int) -> None:
         self.cfg = cfg
         self.structure = structure
         self.layout: SiteLayout = build_layout(cfg, structure)
+        self.block_z = structure.cells[:, 2].copy()
+        columns: dict[tuple[int, int], int] = {}
+        self.block_column = np.array([columns.setdefault((x, y), len(columns)) for x, y, _ in structure.cells.tolist()])
+        self.column_xy = np.zeros((len(columns), 2))
+        self.column_xy[self.block_column] = self.layout.block_xy
+        # lifting a block raises its centre of mass from the ground to its place: m g (z + 1/2) b
+        centre = self.layout.block_height - structure.block_size / 2
+        self.lift_energy = structure.block_mass * cfg.energy.gravity * centre / cfg.energy.lift_efficiency
         self.n_sites = n_sites
         self.fields = state_fields(cfg, structure)
         for name, (shape, dtype) in self.fields.items():

@@ -39,11 +39,12 @@ def test_structure_by_path_and_multirun(tmp_path):
     path = tmp_path / "mine.yaml"
     path.write_text(yaml.safe_dump({"name": "mine", "layers": ["##\n##", "#.\n.."]}))
     out = tmp_path / "multi"
-    res = arl("evaluate", "-m", "env=site_small", f"structure={path}", "eval.episodes=1", "eval.seed=0,1", f"output={out}")
+    res = arl("evaluate", "-m", "env=site_small", f"structure={path}", "eval.episodes=1", "eval.seed=0,1", f"output={out}", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     for job in ("0", "1"):
         assert json.loads((out / job / "metrics.json").read_text())["methods"][0]["episodes"] == 1
     assert yaml.safe_load((out / "1" / "config.yaml").read_text())["eval"]["seed"] == 1
+    assert (out / "multirun.yaml").exists() and not (tmp_path / "multirun.yaml").exists()
 
 
 @pytest.mark.parametrize(
