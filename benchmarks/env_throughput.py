@@ -2,7 +2,8 @@
 
 For each scenario it runs the PettingZoo env and the TorchRL env at B=1 and B=32 for a fixed wall
 budget, then times pymunk alone on the same world for the same number of physics substeps (the
-floor) and prints the share of step time spent inside pymunk.
+floor) and prints the share of step time spent inside pymunk. Each case starts with a few untimed
+steps, so numba's one-off compilation of the kernels is not counted.
 
 "Robot decisions" counts every robot action the policy produced (B x N per env step); "choices"
 counts only robots that had more than one legal action (a real allocation decision).
@@ -18,6 +19,7 @@ import os
 import platform
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import pymunk.batch as pb
@@ -32,45 +34,62 @@ def _masked_random(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return np.where(mask, rng.random(mask.shape), -1.0).argmax(-1)
 
 
+WARMUP_STEPS = 20  # untimed steps first: numba compiles (or loads from its cache) the kernels on first use
+
+
+def _timed(step: Callable[[], tuple[float, int]], seconds: float, sites: list) -> tuple[float, int, int, float, int]:
+    """Run ``step`` (returns simulated seconds and choices) for ``seconds`` of wall time after the
+    warm-up; return simulated s, steps, choices, wall s and the physics substeps taken."""
+    for _ in range(WARMUP_STEPS):
+        step()
+    substeps = sum(s.substeps for s in sites)
+    sim, steps, choices = 0.0, 0, 0
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        s, c = step()
+        sim += s
+        choices += c
+        steps += 1
+    wall = time.perf_counter() - start
+    return sim, steps, choices, wall, sum(s.substeps for s in sites) - substeps
+
+
 def bench_pettingzoo(scenario: str, seconds: float) -> dict:
     env = ConstructionEnv(scenario)
     rng = np.random.default_rng(0)
-    obs, _ = env.reset(seed=0)
     agents = env.possible_agents
-    sim, steps, choices, episode = 0.0, 0, 0, 0
-    start = time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        mask = np.stack([obs[a]["action_mask"] for a in agents]).astype(bool)
-        choices += int((mask.sum(1) > 1).sum())
+    state = {"obs": env.reset(seed=0)[0], "episode": 0}
+
+    def step() -> tuple[float, int]:
+        mask = np.stack([state["obs"][a]["action_mask"] for a in agents]).astype(bool)
         actions = _masked_random(mask, rng)
         t0 = env.site.time
-        obs, *_ = env.step({a: int(actions[i]) for i, a in enumerate(agents)})
-        sim += env.site.time - t0
-        steps += 1
+        state["obs"], *_ = env.step({a: int(actions[i]) for i, a in enumerate(agents)})
+        sim = env.site.time - t0
         if not env.agents:
-            episode += 1
-            obs, _ = env.reset(seed=episode)
-    wall = time.perf_counter() - start
-    return _result("pettingzoo", 1, env.site.n, sim, steps, choices, wall, [env.site])
+            state["episode"] += 1
+            state["obs"], _ = env.reset(seed=state["episode"])
+        return sim, int((mask.sum(1) > 1).sum())
+
+    return _result("pettingzoo", 1, env.site.n, *_timed(step, seconds, [env.site]), env.site)
 
 
 def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
     env = arl.make_env(scenario, batch_size=(batch,) if batch > 1 else ())
     env.set_seed(0)
     gen = torch.Generator().manual_seed(0)
-    td = env.reset()
-    sim, steps, choices = 0.0, 0, 0
-    start = time.perf_counter()
-    while time.perf_counter() - start < seconds:
+    state = {"td": env.reset()}
+
+    def step() -> tuple[float, int]:
+        td = state["td"]
         mask = td.get(AGENT_ACTION_MASK)
-        choices += int((mask.sum(-1) > 1).sum())
         scores = torch.rand(mask.shape, generator=gen).masked_fill(~mask, -1.0)
         td.set(AGENT_ACTION, scores.argmax(-1))
-        out, td = env.step_and_maybe_reset(td)
-        sim += float(out.get(("next", *event_key("elapsed"))).reshape(batch, -1)[:, 0].sum())
-        steps += 1
-    wall = time.perf_counter() - start
-    return _result(f"torchrl B={batch}", batch, env.n_agents, sim, steps, choices, wall, env.sites)
+        out, state["td"] = env.step_and_maybe_reset(td)
+        sim = float(out.get(("next", *event_key("elapsed"))).reshape(batch, -1)[:, 0].sum())
+        return sim, int((mask.sum(-1) > 1).sum())
+
+    return _result(f"torchrl B={batch}", batch, env.n_agents, *_timed(step, seconds, env.sites), env.sites[0])
 
 
 def pymunk_floor(site, repeats: int = 2000) -> float:
@@ -91,9 +110,8 @@ def pymunk_floor(site, repeats: int = 2000) -> float:
     return (time.perf_counter() - start) / repeats
 
 
-def _result(api, batch, n_robots, sim, steps, choices, wall, sites) -> dict:
-    substeps = sum(s.substeps for s in sites)
-    floor = pymunk_floor(sites[0]) * substeps
+def _result(api, batch, n_robots, sim, steps, choices, wall, substeps, site) -> dict:
+    floor = pymunk_floor(site) * substeps
     return {
         "api": api,
         "batch": batch,

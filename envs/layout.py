@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import ConfigError, SiteConfig
+from .jit import length, njit
 from .structure import Structure
 
 _INSET = 1.0  # distance of depots and chargers from the site edge (m)
@@ -38,12 +39,14 @@ def perimeter_points(size: float, inset: float, params: np.ndarray) -> np.ndarra
     return out
 
 
-def _segment_hits_box(p: np.ndarray, q: np.ndarray, hx: float, hy: float) -> bool:
+@njit
+def _segment_hits_box(px: float, py: float, qx: float, qy: float, hx: float, hy: float) -> bool:
     """Whether segment p-q passes through the open box |x| < hx, |y| < hy (Liang-Barsky)."""
     t0, t1 = 0.0, 1.0
-    d = q - p
-    for pc, dc, h in ((p[0], d[0], hx), (p[1], d[1], hy)):
-        for num, den in ((pc + h, -dc), (h - pc, dc)):
+    for axis in range(2):
+        pc, dc, h = (px, qx - px, hx) if axis == 0 else (py, qy - py, hy)
+        for side in range(2):
+            num, den = (pc + h, -dc) if side == 0 else (h - pc, dc)
             if abs(den) < 1e-12:
                 if num <= 0:
                     return False
@@ -58,33 +61,113 @@ def _segment_hits_box(p: np.ndarray, q: np.ndarray, hx: float, hy: float) -> boo
     return t1 - t0 > 1e-9
 
 
-def _hits_box(p: np.ndarray, q: np.ndarray, hx: float, hy: float) -> np.ndarray:
-    """Vectorized :func:`_segment_hits_box` over broadcast point arrays (..., 2)."""
-    p, q = np.broadcast_arrays(p, q)
-    d = q - p
-    t0 = np.zeros(p.shape[:-1])
-    t1 = np.ones(p.shape[:-1])
-    ok = np.ones(p.shape[:-1], dtype=bool)
-    for axis, h in ((0, hx), (1, hy)):
-        pc, dc = p[..., axis], d[..., axis]
-        for num, den in ((pc + h, -dc), (h - pc, dc)):
-            flat = np.abs(den) < 1e-12
-            ok &= ~(flat & (num <= 0))
-            t = num / np.where(flat, 1.0, den)
-            t0 = np.where(~flat & (den < 0), np.maximum(t0, t), t0)
-            t1 = np.where(~flat & (den >= 0), np.minimum(t1, t), t1)
-    return ok & (t1 - t0 > 1e-9)
+@njit
+def _step_out(sx: float, sy: float, hx: float, hy: float) -> tuple[float, float]:
+    """Where a start pushed into the keep-out band leaves it: straight out through the nearer side."""
+    if hx - abs(sx) < hy - abs(sy):
+        return math.copysign(hx + _CORNER_MARGIN, sx if sx != 0 else 1.0), sy
+    return sx, math.copysign(hy + _CORNER_MARGIN, sy if sy != 0 else 1.0)
+
+
+@njit
+def _corners(hx: float, hy: float) -> np.ndarray:
+    """Detour waypoints just outside the keep-out box's corners, counter-clockwise."""
+    cx, cy = hx + _CORNER_MARGIN, hy + _CORNER_MARGIN
+    return np.array([(cx, cy), (-cx, cy), (-cx, -cy), (cx, -cy)])
+
+
+@njit
+def _route(sx: float, sy: float, gx: float, gy: float, hx: float, hy: float) -> np.ndarray:
+    """(k, 2) waypoints of the shortest route around the keep-out box, goal last: Dijkstra over the
+    start, the four corner waypoints and the goal."""
+    out = np.empty((6, 2))
+    k = 0
+    if abs(sx) < hx and abs(sy) < hy:
+        sx, sy = _step_out(sx, sy, hx, hy)
+        out[0, 0], out[0, 1] = sx, sy
+        k = 1
+    bx, by = hx - 1e-6, hy - 1e-6
+    if not _segment_hits_box(sx, sy, gx, gy, bx, by):
+        out[k, 0], out[k, 1] = gx, gy
+        return out[: k + 1]
+    nodes = np.empty((6, 2))
+    nodes[0, 0], nodes[0, 1] = sx, sy
+    nodes[1:5] = _corners(hx, hy)
+    nodes[5, 0], nodes[5, 1] = gx, gy
+    best = np.full(6, np.inf)
+    prev = np.full(6, -1)
+    done = np.zeros(6, dtype=np.bool_)
+    best[0] = 0.0
+    for _ in range(6):
+        u = -1
+        for i in range(6):
+            if not done[i] and (u < 0 or best[i] < best[u]):
+                u = i
+        done[u] = True
+        if u == 5 or best[u] == np.inf:
+            break
+        for v in range(6):
+            if done[v] or _segment_hits_box(nodes[u, 0], nodes[u, 1], nodes[v, 0], nodes[v, 1], bx, by):
+                continue
+            w = best[u] + length(nodes[v, 0] - nodes[u, 0], nodes[v, 1] - nodes[u, 1])
+            if w < best[v]:
+                best[v], prev[v] = w, u
+    hops = 0
+    node = 5
+    while node > 0:
+        hops += 1
+        node = prev[node]
+    node = 5
+    for i in range(hops):
+        out[k + hops - 1 - i] = nodes[node]
+        node = prev[node]
+    return out[: k + hops]
+
+
+@njit
+def _path_lengths(starts: np.ndarray, goals: np.ndarray, hx: float, hy: float) -> np.ndarray:
+    """(M, G) lengths of :func:`_route` from each start to each goal without building the routes:
+    around a convex box a shortest route is straight or turns at one corner or at two adjacent
+    ones, so it is the shortest of the straight line and those 12 corner routes."""
+    bx, by = hx - 1e-6, hy - 1e-6
+    corners = _corners(hx, hy)
+    from_corner = np.empty((len(goals), 4))
+    for g in range(len(goals)):
+        for i in range(4):
+            cx, cy = corners[i]
+            hit = _segment_hits_box(cx, cy, goals[g, 0], goals[g, 1], bx, by)
+            from_corner[g, i] = np.inf if hit else length(goals[g, 0] - cx, goals[g, 1] - cy)
+    between = np.empty((4, 4))
+    for i in range(4):
+        for j in range(4):
+            between[i, j] = length(corners[j, 0] - corners[i, 0], corners[j, 1] - corners[i, 1])
+    out = np.empty((len(starts), len(goals)))
+    to_corner = np.empty(4)
+    for m in range(len(starts)):
+        sx, sy = starts[m]
+        prefix = 0.0
+        if abs(sx) < hx and abs(sy) < hy:
+            ox, oy = _step_out(sx, sy, hx, hy)
+            prefix = length(ox - sx, oy - sy)
+            sx, sy = ox, oy
+        for i in range(4):
+            cx, cy = corners[i]
+            hit = _segment_hits_box(sx, sy, cx, cy, bx, by)
+            to_corner[i] = np.inf if hit else prefix + length(cx - sx, cy - sy)
+        for g in range(len(goals)):
+            gx, gy = goals[g]
+            best = np.inf if _segment_hits_box(sx, sy, gx, gy, bx, by) else prefix + length(gx - sx, gy - sy)
+            for i in range(4):
+                best = min(best, to_corner[i] + from_corner[g, i])
+                for j in ((i + 1) % 4, (i + 3) % 4):
+                    best = min(best, to_corner[i] + between[i, j] + from_corner[g, j])
+            out[m, g] = best
+    return out
 
 
 def vector_length(v: np.ndarray) -> np.ndarray:
     """Euclidean length over the last axis, bit for bit as ``np.linalg.norm`` of one vector."""
     return np.sqrt(np.vecdot(v, v))
-
-
-def _corners(hx: float, hy: float) -> np.ndarray:
-    """Detour waypoints just outside the keep-out box's corners, counter-clockwise."""
-    cx, cy = hx + _CORNER_MARGIN, hy + _CORNER_MARGIN
-    return np.array([(cx, cy), (-cx, cy), (-cx, -cy), (cx, -cy)])
 
 
 @dataclass
@@ -106,69 +189,13 @@ class SiteLayout:
 
     def path(self, start: np.ndarray, goal: np.ndarray) -> list[np.ndarray]:
         """Shortest waypoint list from ``start`` to ``goal`` around the keep-out box (goal last)."""
-        hx, hy = self.keepout
-        if abs(start[0]) < hx and abs(start[1]) < hy:  # pushed into the keep-out band: step out first
-            out = start.copy()
-            axis = 0 if hx - abs(start[0]) < hy - abs(start[1]) else 1
-            out[axis] = np.copysign((hx, hy)[axis] + _CORNER_MARGIN, start[axis] if start[axis] != 0 else 1.0)
-            return [out, *self.path(out, goal)]
-        if not _segment_hits_box(start, goal, hx - 1e-6, hy - 1e-6):
-            return [goal]
-        nodes = [start, *_corners(hx, hy), goal]
-        n = len(nodes)
-        best = [math.inf] * n
-        prev = [-1] * n
-        best[0] = 0.0
-        todo = set(range(n))
-        while todo:
-            u = min(todo, key=lambda i: best[i])
-            todo.remove(u)
-            if u == n - 1 or best[u] == math.inf:
-                break
-            for v in todo:
-                if _segment_hits_box(nodes[u], nodes[v], hx - 1e-6, hy - 1e-6):
-                    continue
-                w = best[u] + float(np.linalg.norm(nodes[v] - nodes[u]))
-                if w < best[v]:
-                    best[v], prev[v] = w, u
-        route = []
-        node = n - 1
-        while node > 0:
-            route.append(nodes[node])
-            node = prev[node]
-        return route[::-1]
+        return list(_route(float(start[0]), float(start[1]), float(goal[0]), float(goal[1]), *self.keepout))
 
     def path_lengths(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
-        """(M, G) lengths of :meth:`path` from each of ``starts`` (M, 2) to each of ``goals`` (G, 2),
-        in one vectorized pass: around a convex box a shortest route turns at one corner or at
-        two adjacent ones, so the candidates are the straight line and those 12 corner routes."""
-        hx, hy = self.keepout
+        """(M, G) lengths of :meth:`path` from each of ``starts`` (M, 2) to each of ``goals`` (G, 2)."""
         starts = np.asarray(starts, dtype=float).reshape(-1, 2)
         goals = np.asarray(goals, dtype=float).reshape(-1, 2)
-        inside = (np.abs(starts[:, 0]) < hx) & (np.abs(starts[:, 1]) < hy)
-        prefix = np.zeros(len(starts))
-        if inside.any():  # step out of the keep-out band first, as path() does
-            s = starts[inside]
-            axis = np.where(hx - np.abs(s[:, 0]) < hy - np.abs(s[:, 1]), 0, 1)
-            rows = np.arange(len(s))
-            out = s.copy()
-            toward = np.where(s[rows, axis] != 0, s[rows, axis], 1.0)
-            out[rows, axis] = np.copysign(np.array((hx, hy))[axis] + _CORNER_MARGIN, toward)
-            prefix[inside] = vector_length(out - s)
-            starts = starts.copy()
-            starts[inside] = out
-        box = (hx - 1e-6, hy - 1e-6)
-        p, q = starts[:, None, :], goals[None, :, :]
-        best = np.where(_hits_box(p, q, *box), np.inf, prefix[:, None] + vector_length(q - p))
-        corners = _corners(hx, hy)
-        to_corner = np.where(_hits_box(p, corners[None], *box), np.inf, prefix[:, None] + vector_length(corners[None] - p))
-        from_corner = np.where(_hits_box(corners[None], q.transpose(1, 0, 2), *box), np.inf, vector_length(q.transpose(1, 0, 2) - corners[None]))
-        for i in range(4):
-            best = np.minimum(best, to_corner[:, i, None] + from_corner[None, :, i])
-            for j in ((i + 1) % 4, (i - 1) % 4):
-                via = to_corner[:, i, None] + float(vector_length(corners[j] - corners[i]))
-                best = np.minimum(best, via + from_corner[None, :, j])
-        return best
+        return _path_lengths(starts, goals, *self.keepout)
 
 
 def _pose_ring(hx: float, hy: float, spacing: float) -> np.ndarray:

@@ -27,7 +27,7 @@ from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
 from .layout import SiteLayout
 from .offers import compute_offers, critical_energy
-from .physics import EPS as _EPS
+from .kernels import EPS as _EPS
 from .physics import advance
 from .store import GLOBAL_HEAD, SiteStore
 from .structure import Structure, load_structure
@@ -410,7 +410,6 @@ class Site:
         and read back where the robots are and how fast they go."""
         rows, robots = self._rows, self._robots
         self._native_vel[rows] = cmd[robots]
-        self._vel_buf.set_float_buf(self._native_vel)
         pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._vel_buf)
         self.space.step(h)
         self.substeps += 1
@@ -621,6 +620,7 @@ class Site:
         rows = [k for k, i in enumerate(ids) if i in self._robot_of_id]
         robots = [self._robot_of_id[i] for i in ids if i in self._robot_of_id]
         self._native_vel = np.zeros((self._native_count, 2))
+        self._vel_buf.set_float_buf(self._native_vel)  # pymunk reads the commands from this array
         if rows == robots == list(range(len(rows))):  # the usual order: basic slices, no gathers
             self._rows: slice | np.ndarray = slice(0, len(rows))
             self._robots: slice | np.ndarray = slice(0, len(rows))

@@ -136,7 +136,7 @@ class ConstructionTorchEnv(EnvBase):
             device=self.device,
         )
 
-    def _merge(self, rows: np.ndarray, tr: Transition) -> Transition:
+    def _merge(self, rows: np.ndarray, tr: Transition | None) -> Transition:
         """The last transition of every sub-env, with ``tr`` at ``rows``; sub-envs not at ``rows``
         (finished, waiting for their reset) keep their last state with zero reward and events."""
         last = self._last
@@ -151,6 +151,8 @@ class ConstructionTorchEnv(EnvBase):
             terminated=last.terminated.copy(),
             truncated=last.truncated.copy(),
         )
+        if tr is None:
+            return out
         for name in ("observation", "action_mask", "state", "reward", "terminated", "truncated"):
             getattr(out, name)[rows] = getattr(tr, name)
         for k, v in tr.events.items():
@@ -182,7 +184,10 @@ class ConstructionTorchEnv(EnvBase):
         n_sites = self.core.store.n_sites
         actions = tensordict.get((GROUP, ACTION)).reshape(n_sites, self.n_agents).cpu().numpy()
         rows = np.flatnonzero(~(self._last.terminated | self._last.truncated))
-        self._last = self._merge(rows, self.core.step(rows, actions[rows]))
+        if rows.size:
+            self._last = self._merge(rows, self.core.step(rows, actions[rows]))
+        else:  # every sub-env is done and waits for its reset
+            self._last = self._merge(rows, None)
         return self._pack(self._last, with_reward=True)
 
     def _set_seed(self, seed: int | None) -> None:

@@ -194,3 +194,18 @@ def test_timed_phases_last_their_configured_time():
     assert len(durations) > 50
     assert min(durations) >= task.pick_time - 1e-6
     assert max(durations) <= task.pick_time + site.cfg.physics.dt + 1e-6
+
+
+def test_site_arrays_stay_views_of_the_shared_store():
+    """Site logic writes its state in place, so the batched physics and observations see it."""
+    from arl.envs.store import SiteStore
+    from arl.envs.structure import load_structure
+
+    cfg = load_scenario("site_small", faults={"downtime_fraction": 0.2, "permanent_fraction": 0.34})
+    store = SiteStore(cfg, load_structure(cfg.structure), 2)
+    sites = [Site(cfg, store=store, row=b) for b in range(2)]
+    for b, site in enumerate(sites):
+        run_random(site, seed=b, max_steps=40)
+        for name, view in store.row(b).items():
+            assert getattr(site, name) is not None and np.shares_memory(getattr(site, name), getattr(store, name)), name
+            assert np.array_equal(getattr(site, name), getattr(store, name)[b]), name

@@ -5,6 +5,8 @@ from torchrl.envs.utils import check_env_specs
 
 import arl
 from arl.envs import ConstructionEnv
+from arl.envs.config import load_scenario
+from arl.envs.core import EnvCore
 from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_OBSERVATION, AGENT_REWARD, GROUP, event_key
 from arl.envs.site import EVENT_NAMES
 from arl.envs.torchrl_env import episode_seed
@@ -83,3 +85,28 @@ def test_failed_robot_does_not_end_episode():
 def test_bad_batch_size():
     with pytest.raises(ValueError, match="batch_size"):
         arl.make_env("site_small", batch_size=(2, 2))
+
+
+def test_batched_sub_envs_equal_single_sites():
+    """A site stepped in lock-step with others follows exactly the trajectory it has alone."""
+    faults = {"downtime_fraction": 0.1, "comm_dropout": 0.2, "sensor_noise": 0.05}
+    env = arl.make_env("site_small", batch_size=(4,), faults=faults)
+    env.set_seed(5)
+    gen = torch.Generator().manual_seed(1)
+    td = env.reset()
+    obs, actions, live = [td.get(AGENT_OBSERVATION).numpy()], [], []
+    for _ in range(60):
+        td = masked_random(td, gen)
+        actions.append(td.get(AGENT_ACTION).numpy())
+        out = env.step(td)
+        live.append(~out.get(("next", "done")).numpy().reshape(4))
+        obs.append(out.get(("next", *AGENT_OBSERVATION)).numpy())
+        td = out.get("next").clone()
+    for i in range(4):
+        core = EnvCore(load_scenario("site_small", faults=faults))
+        single = [core.reset(seed=episode_seed(5, i, 0)).observation]
+        for t, act in enumerate(actions):
+            single.append(core.step(act[i]).observation)
+            if not live[t][i]:
+                break
+        assert np.array_equal(np.stack(single), np.stack([o[i] for o in obs[: len(single)]]))

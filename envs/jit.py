@@ -1,0 +1,33 @@
+"""The one numba configuration of the simulation's compiled kernels, and the vector length they share.
+
+Kernels are compiled on first use and cached next to the sources (``cache=True``), so only the
+first run on a machine pays the compilation (a few seconds).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+from numba.core import types
+from numba.extending import intrinsic
+
+njit = numba.njit(cache=True, nogil=True)
+
+
+@intrinsic
+def fma(typingctx, a, b, c):  # noqa: ARG001 (numba's intrinsic signature)
+    """``a * b + c`` with one rounding (LLVM's ``llvm.fma``)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        return builder.fma(*args)
+
+    return sig, codegen
+
+
+@njit
+def length(dx: float, dy: float) -> float:
+    """Length of the vector (dx, dy) computed as numpy's ``np.linalg.norm`` of a 2-vector computes
+    it (its dot product fuses ``dy * dy`` onto ``dx * dx``), so compiled and numpy geometry agree."""
+    return math.sqrt(fma(dy, dy, dx * dx))

@@ -1,0 +1,217 @@
+"""Compiled (numba) kernels of the lock-step physics pass over the (B, N) robot arrays.
+
+:func:`arl.envs.physics.advance` calls these once per substep, in the order below; between them
+it runs the per-site Python callbacks (pymunk's step, passed waypoints, depleted batteries,
+arrivals, due timers). Each kernel is a plain loop over sites and robots and does, robot by robot,
+the arithmetic of the numpy formulation it replaced, in the same order, so trajectories stay
+bit-identical. Flags for the callbacks come back in preallocated boolean arrays, and a kernel
+returns whether any is set.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .codes import DOWN, MOVING, PHASE, UP, Status
+
+EPS = 1e-9
+MIN_SUBSTEP = 0.1  # shortest physics substep, as a share of physics.dt
+STALL_SPEED = 0.2  # below this share of the commanded speed a moving robot counts as stalled
+STALL_TIME = 1.0  # stalled this long (s) -> side-step for SIDESTEP_TIME
+SIDESTEP_TIME = 1.0
+SIDESTEP_ANGLE = math.radians(60)
+POSE_STALL_TIME = 2.0  # stalled this long near its pose, a robot places from where it is
+POSE_NEAR = 1.2  # (m)
+ERRAND_TIMEOUT = 30.0  # stalled this long (s) on one errand, a robot gives it up
+WAYPOINT_RADIUS = 0.3  # intermediate waypoints count as passed within this distance (m)
+
+_COS_SIDE = float(np.cos(np.array([SIDESTEP_ANGLE]))[0])
+_SIN_SIDE = float(np.sin(np.array([SIDESTEP_ANGLE]))[0])
+_IDLE = int(Status.IDLE)
+_TO_SITE = int(Status.TO_SITE)
+_CHARGING = int(Status.CHARGING)
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
+def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast, dt,
+         active, h, stepped, moving):
+    """Drop sites that reached their epoch from ``active``; for the rest pick the substep ``h``:
+    ``dt`` (capped at the time limit) while a robot moves, else a jump to the next timer, fault or
+    broadcast. ``stepped`` marks sites whose pymunk world steps, ``moving`` their moving robots.
+    Returns whether any site is still active."""
+    any_active = False
+    for b in range(status.shape[0]):
+        stepped[b] = False
+        moving[b, :] = False
+        h[b] = 0.0
+        if not active[b]:
+            continue
+        idle = False
+        for r in range(status.shape[1]):
+            idle |= status[b, r] == _IDLE
+        if idle or not (clock[b] < t_end[b] - EPS) or placed[b] >= n_blocks:
+            active[b] = False
+            continue
+        any_active = True
+        in_motion = False
+        for r in range(status.shape[1]):
+            if MOVING[status[b, r]]:
+                in_motion = True
+        if in_motion:
+            h[b] = min(dt, time_limit[b] - clock[b])
+            if h[b] >= MIN_SUBSTEP * dt:
+                stepped[b] = True
+                for r in range(status.shape[1]):
+                    moving[b, r] = MOVING[status[b, r]]
+        else:
+            nxt = min(min(timer_end[b].min(), next_fault[b]), next_broadcast[b])
+            h[b] = max(min(nxt, t_end[b]) - clock[b], 0.0)
+    return any_active
+
+
+@_jit
+def passed_waypoints(moving, has_more, waypoint, pos, passed):
+    """Moving robots within ``WAYPOINT_RADIUS`` of an intermediate waypoint; returns whether any."""
+    found = False
+    for b in range(moving.shape[0]):
+        for r in range(moving.shape[1]):
+            passed[b, r] = False
+            if moving[b, r] and has_more[b, r]:
+                dx, dy = waypoint[b, r, 0] - pos[b, r, 0], waypoint[b, r, 1] - pos[b, r, 1]
+                if math.sqrt(dx * dx + dy * dy) < WAYPOINT_RADIUS:
+                    passed[b, r] = True
+                    found = True
+    return found
+
+
+@_jit
+def command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h, v_max, a_max,
+            cmd, speed, prev2):
+    """Commanded velocities toward each moving robot's waypoint within the speed and acceleration
+    limits, slowing to stop at the goal (rotated while side-stepping); also the target speed and
+    the speed^2 before the substep. Robots that do not move get zeros."""
+    for b in range(moving.shape[0]):
+        for r in range(moving.shape[1]):
+            vx, vy = vel[b, r, 0], vel[b, r, 1]
+            prev2[b, r] = vx * vx + vy * vy
+            if not moving[b, r]:
+                cmd[b, r, 0] = 0.0
+                cmd[b, r, 1] = 0.0
+                speed[b, r] = 0.0
+                continue
+            dx, dy = waypoint[b, r, 0] - pos[b, r, 0], waypoint[b, r, 1] - pos[b, r, 1]
+            dist = math.sqrt(dx * dx + dy * dy)
+            ux, uy = dx / max(dist, EPS), dy / max(dist, EPS)
+            if clock[b] < sidestep_until[b, r]:
+                s = side_sign[b, r] * _SIN_SIDE
+                ux, uy = _COS_SIDE * ux - s * uy, s * ux + _COS_SIDE * uy
+            sp = min(v_max, math.sqrt(2 * a_max * (dist + waypoint_rest[b, r])))
+            speed[b, r] = sp
+            dvx, dvy = ux * sp - vx, uy * sp - vy
+            step = min(1.0, a_max * h[b] / max(math.sqrt(dvx * dvx + dvy * dvy), EPS))
+            cmd[b, r, 0] = vx + dvx * step
+            cmd[b, r, 1] = vy + dvy * step
+
+
+@_jit
+def accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time, idle_power,
+           charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying):
+    """Idle power, drive energy (rolling resistance at the commanded speed plus any gain in kinetic
+    energy, with the carried mass, through the drive efficiency), charging and phase clocks over
+    each active site's ``h`` seconds; batteries are kept within [0, capacity]. ``dying`` marks
+    robots whose battery ran out; returns whether any."""
+    found = False
+    for b in range(status.shape[0]):
+        dying[b, :] = False
+        if not active[b]:
+            continue
+        hb = h[b]
+        for r in range(status.shape[1]):
+            st = status[b, r]
+            if UP[st] != 0.0:
+                idle = idle_power * hb
+                energy[b, r, 1] += idle
+                battery[b, r] -= idle
+            if stepped[b] and moving[b, r]:
+                c2 = cmd[b, r, 0] * cmd[b, r, 0] + cmd[b, r, 1] * cmd[b, r, 1]
+                rolling = rolling_coeff * gravity * hb * math.sqrt(c2)
+                kinetic = max(0.5 * (c2 - prev2[b, r]), 0.0)
+                motion = mass[b, r] * (rolling + kinetic) / drive_efficiency
+                energy[b, r, 0] += motion
+                battery[b, r] -= motion
+            if st == _CHARGING:
+                battery[b, r] += charge_power * hb
+            for p in range(3):
+                if PHASE[st, p] != 0.0:
+                    phase_time[b, r, p] += hb
+            battery[b, r] = min(max(battery[b, r], 0.0), capacity)
+            dying[b, r] = battery[b, r] <= 0.0 and not DOWN[st]
+            found |= dying[b, r]
+    return found
+
+
+@_jit
+def stalls_and_arrivals(status, h, stepped, moving, speed, vel, pos, goal, goal_radius, task, block_xy, reach,
+                        clock, stall_time, pose_stall, errand_stall, sidestep_until, arrived, give_up):
+    """Stall timers of moving robots that barely move (stalled for ``STALL_TIME`` s, a robot
+    side-steps for ``SIDESTEP_TIME`` s); advance the clocks by ``h``; then mark robots that reached
+    their goal (a placing robot also when stalled near its pose with the block in reach) and robots
+    stalled on one errand for ``ERRAND_TIMEOUT`` s. Returns whether any robot was marked."""
+    found = False
+    for b in range(status.shape[0]):
+        hb = h[b]
+        for r in range(status.shape[1]):
+            arrived[b, r] = False
+            give_up[b, r] = False
+            if not stepped[b]:
+                continue
+            vx, vy = vel[b, r, 0], vel[b, r, 1]
+            limit = STALL_SPEED * max(speed[b, r], 0.25)
+            if moving[b, r] and vx * vx + vy * vy < limit * limit:
+                stall_time[b, r] += hb
+                pose_stall[b, r] += hb
+                errand_stall[b, r] += hb
+            else:
+                stall_time[b, r] = 0.0
+                pose_stall[b, r] = 0.0
+            if stall_time[b, r] > STALL_TIME:
+                sidestep_until[b, r] = clock[b] + SIDESTEP_TIME
+                stall_time[b, r] = 0.0
+        clock[b] += hb
+        if not stepped[b]:
+            continue
+        for r in range(status.shape[1]):
+            st = status[b, r]
+            if not (moving[b, r] and MOVING[st]):
+                continue
+            gx, gy = goal[b, r, 0] - pos[b, r, 0], goal[b, r, 1] - pos[b, r, 1]
+            goal_dist = math.sqrt(gx * gx + gy * gy)
+            here = goal_dist <= goal_radius[b, r]
+            if st == _TO_SITE:
+                here |= pose_stall[b, r] >= POSE_STALL_TIME and goal_dist <= POSE_NEAR
+                if here:
+                    t = max(task[b, r], 0)
+                    ax, ay = block_xy[t, 0] - pos[b, r, 0], block_xy[t, 1] - pos[b, r, 1]
+                    here = math.sqrt(ax * ax + ay * ay) <= reach
+            arrived[b, r] = here
+            give_up[b, r] = not here and errand_stall[b, r] > ERRAND_TIMEOUT
+            found |= here or give_up[b, r]
+    return found
+
+
+@_jit
+def due_sites(active, clock, timer_end, next_fault, next_broadcast, due):
+    """Active sites with a timer, fault or broadcast due now; returns whether any."""
+    found = False
+    for b in range(active.shape[0]):
+        now = clock[b] + EPS
+        d = next_fault[b] <= now or next_broadcast[b] <= now
+        for r in range(timer_end.shape[1]):
+            d |= timer_end[b, r] <= now
+        due[b] = d and active[b]
+        found |= due[b]
+    return found
