@@ -8,7 +8,7 @@ steps, so numba's one-off compilation of the kernels is not counted.
 "Robot decisions" counts every robot action the policy produced (B x N per env step); "choices"
 counts only robots that had more than one legal action (a real allocation decision).
 
-    python benchmarks/env_throughput.py [--seconds 10] [--scenarios site10x100 site50x1000]
+    python benchmarks/env_throughput.py [--seconds 10] [--repeats 3] [--scenarios site10x100 site50x1000]
 """
 
 from __future__ import annotations
@@ -22,11 +22,12 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-import pymunk.batch as pb
+import pymunk
 import torch
 
 import arl
 from arl.envs import ConstructionEnv
+from arl.envs.bodies import RobotBodies
 from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, event_key
 
 
@@ -93,20 +94,16 @@ def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
 
 
 def pymunk_floor(site, repeats: int = 2000) -> float:
-    """Seconds per substep of pymunk alone (set velocities, step, read state) on this world."""
+    """Seconds per substep of pymunk alone on a copy of this world: the same C calls a substep
+    makes (set the robots' velocities, step, read positions and velocities back)."""
     space = site.space.copy()
-    n = site.n
-    vel = pb.Buffer()
-    vel.set_float_buf(np.zeros((n, 2)).tobytes())
-    buf = pb.Buffer()
-    flags = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
+    bodies = [b for b in space.bodies if b.body_type == pymunk.Body.DYNAMIC]
+    robots = RobotBodies(space, bodies)
+    velocity, pos, vel = (np.zeros((len(bodies), 2)) for _ in range(3))
     dt = site.cfg.physics.dt
     start = time.perf_counter()
     for _ in range(repeats):
-        pb.set_space_bodies(space, pb.BodyFields.VELOCITY, vel)
-        space.step(dt)
-        buf.clear()
-        pb.get_space_bodies(space, flags, buf)
+        robots.step(velocity, dt, pos, vel)
     return (time.perf_counter() - start) / repeats
 
 
@@ -125,11 +122,18 @@ def _result(api, batch, n_robots, sim, steps, choices, wall, substeps, site) -> 
     }
 
 
+def _median(runs: list[dict]) -> dict:
+    """Per-figure median over repeated runs of one case (the dev machine's speed varies by tens of
+    percent from minute to minute, so a single run is not a figure)."""
+    return {k: (float(np.median([r[k] for r in runs])) if isinstance(v, float) else v) for k, v in runs[0].items()}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=10.0, help="wall budget per case")
+    parser.add_argument("--seconds", type=float, default=10.0, help="wall budget per run")
     parser.add_argument("--scenarios", nargs="+", default=["site10x100", "site50x1000"])
     parser.add_argument("--batches", nargs="+", type=int, default=[1, 32])
+    parser.add_argument("--repeats", type=int, default=3, help="runs per case; the table shows their median")
     parser.add_argument("--output", default="results/env_throughput.json")
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -138,7 +142,8 @@ def main() -> None:
         cases = [lambda: bench_pettingzoo(scenario, args.seconds)]
         cases += [lambda b=b: bench_torchrl(scenario, b, args.seconds) for b in args.batches]
         for case in cases:
-            row = {"scenario": scenario, **case()}
+            runs = [case() for _ in range(args.repeats)]
+            row = {"scenario": scenario, **_median(runs), "runs": runs}
             rows.append(row)
             print(
                 f"| {row['scenario']} | {row['api']} | {row['sim_s_per_wall_s']} | {row['robot_decisions_per_s']} "
@@ -148,7 +153,7 @@ def main() -> None:
     machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(), "python": platform.python_version(), "torch": torch.__version__}
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"machine": machine, "seconds_per_case": args.seconds, "rows": rows}, indent=2))
+    out.write_text(json.dumps({"machine": machine, "seconds_per_run": args.seconds, "repeats": args.repeats, "rows": rows}, indent=2))
     print(f"wrote {out}")
 
 

@@ -38,12 +38,13 @@ _jit = numba.njit(cache=True, nogil=True)
 
 @_jit
 def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast, dt,
-         active, h, stepped, moving):
+         active, h, stepped, moving, order):
     """Drop sites that reached their epoch from ``active``; for the rest pick the substep ``h``:
     ``dt`` (capped at the time limit) while a robot moves, else a jump to the next timer, fault or
     broadcast. ``stepped`` marks sites whose pymunk world steps, ``moving`` their moving robots.
-    Returns whether any site is still active."""
+    Returns how many sites step (their indices lead ``order``), or -1 once no site is active."""
     any_active = False
+    n_stepped = 0
     for b in range(status.shape[0]):
         stepped[b] = False
         moving[b, :] = False
@@ -65,12 +66,14 @@ def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fau
             h[b] = min(dt, time_limit[b] - clock[b])
             if h[b] >= MIN_SUBSTEP * dt:
                 stepped[b] = True
+                order[n_stepped] = b
+                n_stepped += 1
                 for r in range(status.shape[1]):
                     moving[b, r] = MOVING[status[b, r]]
         else:
             nxt = min(min(timer_end[b].min(), next_fault[b]), next_broadcast[b])
             h[b] = max(min(nxt, t_end[b]) - clock[b], 0.0)
-    return any_active
+    return n_stepped if any_active else -1
 
 
 @_jit

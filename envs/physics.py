@@ -24,36 +24,44 @@ from .store import SiteStore
 def advance(store: SiteStore, rows: np.ndarray) -> None:
     """Advance the sites at ``rows`` of ``store`` to their next decision epochs."""
     cfg = store.cfg
+    sites = store.sites
     shape = store.status.shape
     t_end = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
     active = np.zeros(shape[0], dtype=bool)
     active[rows] = True
     h = np.zeros(shape[0])
     stepped, due = np.zeros(shape[0], dtype=bool), np.zeros(shape[0], dtype=bool)
+    order = np.zeros(shape[0], dtype=np.int64)
     moving, passed, dying, arrived, give_up = (np.zeros(shape, dtype=bool) for _ in range(5))
     speed, prev2 = np.zeros(shape), np.zeros(shape)
     cmd = np.zeros((*shape, 2))
     robot, energy = cfg.robot, cfg.energy
-    while k.plan(store.status, store.clock, t_end, store.placed, store.structure.n_blocks, store.time_limit,
-                 store.timer_end, store.next_fault, store.next_broadcast, cfg.physics.dt, active, h, stepped, moving):
-        if k.passed_waypoints(moving, store.has_more, store.waypoint, store.pos, passed):
+    plan = (store.status, store.clock, t_end, store.placed, store.structure.n_blocks, store.time_limit,
+            store.timer_end, store.next_fault, store.next_broadcast, cfg.physics.dt, active, h, stepped, moving, order)
+    waypoints = (moving, store.has_more, store.waypoint, store.pos, passed)
+    command = (moving, store.waypoint, store.pos, store.vel, store.waypoint_rest, store.clock, store.sidestep_until,
+               store.side_sign, h, robot.max_speed, robot.max_accel, cmd, speed, prev2)
+    accrue = (active, store.status, h, stepped, moving, cmd, prev2, store.mass, store.energy, store.battery,
+              store.phase_time, energy.idle_power, cfg.site.charge_power, robot.battery_capacity,
+              energy.rolling_coeff, energy.gravity, energy.drive_efficiency, dying)
+    arrivals = (store.status, h, stepped, moving, speed, store.vel, store.pos, store.goal, store.goal_radius,
+                store.task, store.layout.block_xy, robot.reach, store.clock, store.stall_time, store.pose_stall,
+                store.errand_stall, store.sidestep_until, arrived, give_up)
+    timers = (active, store.clock, store.timer_end, store.next_fault, store.next_broadcast, due)
+    while (n_stepped := k.plan(*plan)) >= 0:
+        if k.passed_waypoints(*waypoints):
             for b, r in zip(*np.nonzero(passed)):
-                store.sites[b].next_waypoint(int(r))
-        k.command(moving, store.waypoint, store.pos, store.vel, store.waypoint_rest, store.clock, store.sidestep_until,
-                  store.side_sign, h, robot.max_speed, robot.max_accel, cmd, speed, prev2)
-        for b in np.flatnonzero(stepped):
-            store.sites[b].physics_step(cmd[b], float(h[b]))
-        if k.accrue(active, store.status, h, stepped, moving, cmd, prev2, store.mass, store.energy, store.battery,
-                    store.phase_time, energy.idle_power, cfg.site.charge_power, robot.battery_capacity,
-                    energy.rolling_coeff, energy.gravity, energy.drive_efficiency, dying):
+                sites[b].next_waypoint(int(r))
+        k.command(*command)
+        substep = h.tolist()
+        for b in order[:n_stepped].tolist():
+            sites[b].physics_step(cmd[b], substep[b])
+        if k.accrue(*accrue):
             for b in np.flatnonzero(dying.any(axis=1)):
-                store.sites[b].check_battery()
-        if k.stalls_and_arrivals(store.status, h, stepped, moving, speed, store.vel, store.pos, store.goal,
-                                 store.goal_radius, store.task, store.layout.block_xy, robot.reach, store.clock,
-                                 store.stall_time, store.pose_stall, store.errand_stall, store.sidestep_until,
-                                 arrived, give_up):
+                sites[b].check_battery()
+        if k.stalls_and_arrivals(*arrivals):
             for b in np.flatnonzero((arrived | give_up).any(axis=1)):
-                store.sites[b].handle_arrivals(np.flatnonzero(arrived[b]), np.flatnonzero(give_up[b]))
-        if k.due_sites(active, store.clock, store.timer_end, store.next_fault, store.next_broadcast, due):
+                sites[b].handle_arrivals(np.flatnonzero(arrived[b]), np.flatnonzero(give_up[b]))
+        if k.due_sites(*timers):
             for b in np.flatnonzero(due):
-                store.sites[b].process_timers()
+                sites[b].process_timers()

@@ -20,8 +20,8 @@ from typing import Sequence
 
 import numpy as np
 import pymunk
-import pymunk.batch as pb
 
+from .bodies import RobotBodies
 from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, BlockState, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
@@ -113,9 +113,6 @@ class Site:
         self.time_limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
         store.time_limit[row] = self.time_limit
         self.substeps = 0  # physics substeps taken over the Site's lifetime (for benchmarks)
-        self._flags = pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
-        self._buf = pb.Buffer()
-        self._vel_buf = pb.Buffer()
 
     # ------------------------------------------------------------------ scalars kept in the store
     @property
@@ -232,9 +229,8 @@ class Site:
             shape.elasticity = 0.0
             self.space.add(body, shape)
             self.bodies.append(body)
-        self._robot_of_id = {body.id: r for r, body in enumerate(self.bodies)}
         self.markers: dict[int, pymunk.Shape] = {}
-        self._refresh_order()
+        self.robot_bodies = RobotBodies(self.space, self.bodies)
         self.pos[:] = positions
         self.vel[:] = 0.0
     def _spawn_positions(self) -> np.ndarray:
@@ -408,17 +404,8 @@ class Site:
     def physics_step(self, cmd: np.ndarray, h: float) -> None:
         """Command the robots' velocities (n, 2), step this site's pymunk world by ``h`` seconds
         and read back where the robots are and how fast they go."""
-        rows, robots = self._rows, self._robots
-        self._native_vel[rows] = cmd[robots]
-        pb.set_space_bodies(self.space, pb.BodyFields.VELOCITY, self._vel_buf)
-        self.space.step(h)
+        self.robot_bodies.step(cmd, h, self.pos, self.vel)
         self.substeps += 1
-        self._buf.clear()
-        pb.get_space_bodies(self.space, self._flags, self._buf)
-        native = np.frombuffer(self._buf.float_buf(), dtype=np.float64)[: 4 * self._native_count]
-        native = native.reshape(self._native_count, 4)[rows]
-        self.pos[robots] = native[:, 0:2]
-        self.vel[robots] = native[:, 2:4]
 
     def next_waypoint(self, r: int) -> None:
         """Robot ``r`` passed its intermediate waypoint: head for the next one."""
@@ -600,7 +587,7 @@ class Site:
         marker.friction = 0.0
         self.space.add(marker)
         self.markers[r] = marker
-        self._refresh_order()
+        self.robot_bodies.refresh()
 
     def _unfreeze(self, r: int) -> None:
         self.space.remove(self.markers.pop(r))
@@ -608,24 +595,7 @@ class Site:
         body.position = tuple(self.pos[r])
         body.velocity = (0.0, 0.0)
         self.space.add(body, *body.shapes)
-        self._refresh_order()
-
-    def _refresh_order(self) -> None:
-        """Map pymunk's native body order (which the batch API reads and writes in, and which
-        changes when bodies leave or rejoin the space) to robot indices."""
-        buf = pb.Buffer()
-        pb.get_space_bodies(self.space, pb.BodyFields.BODY_ID, buf)
-        ids = [int(i) for i in np.frombuffer(buf.int_buf(), dtype=np.uintp)]
-        self._native_count = len(ids)  # includes the static body that holds walls and blocks
-        rows = [k for k, i in enumerate(ids) if i in self._robot_of_id]
-        robots = [self._robot_of_id[i] for i in ids if i in self._robot_of_id]
-        self._native_vel = np.zeros((self._native_count, 2))
-        self._vel_buf.set_float_buf(self._native_vel)  # pymunk reads the commands from this array
-        if rows == robots == list(range(len(rows))):  # the usual order: basic slices, no gathers
-            self._rows: slice | np.ndarray = slice(0, len(rows))
-            self._robots: slice | np.ndarray = slice(0, len(rows))
-        else:
-            self._rows, self._robots = np.array(rows, dtype=np.int64), np.array(robots, dtype=np.int64)
+        self.robot_bodies.refresh()
 
     def _process_faults(self) -> None:
         while self._fault_i < len(self._fault_events) and self._fault_events[self._fault_i][0] <= self.time + _EPS:
