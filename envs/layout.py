@@ -165,11 +165,6 @@ def _path_lengths(starts: np.ndarray, goals: np.ndarray, hx: float, hy: float) -
     return out
 
 
-def vector_length(v: np.ndarray) -> np.ndarray:
-    """Euclidean length over the last axis, bit for bit as ``np.linalg.norm`` of one vector."""
-    return np.sqrt(np.vecdot(v, v))
-
-
 @dataclass
 class SiteLayout:
     """Static positions and cost tables of one scenario."""

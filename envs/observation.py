@@ -16,44 +16,147 @@ import numpy as np
 
 from .codes import N_STATUS, BlockState, Status
 from .config import ConfigError
-from .layout import vector_length
+from .jit import length, njit
 from .store import GLOBAL_HEAD, SiteStore
 
 ETA_SCALE = 60.0  # seconds that map to 1.0 in time-like features
 TASK_SLOT_FEATURES = ("pick_dx", "pick_dy", "place_dx", "place_dy", "eta", "priority", "layer", "contention", "valid")
 _OWN = 2 + 2 + 1 + 1 + N_STATUS  # position, velocity, battery, carrying, status one-hot
-_FETCHING = (Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING)
-_TIMED = (Status.PLACING, Status.CHARGING, Status.WAITING)
-_TO_CHARGER = (Status.TO_CHARGER, Status.QUEUE_CHARGER)
+_OPEN = int(BlockState.OPEN)
+_TO_DEPOT, _QUEUE_DEPOT, _PICKING = int(Status.TO_DEPOT), int(Status.QUEUE_DEPOT), int(Status.PICKING)
+_TO_SITE, _PLACING, _CHARGING, _WAITING = int(Status.TO_SITE), int(Status.PLACING), int(Status.CHARGING), int(Status.WAITING)
+_TO_CHARGER, _QUEUE_CHARGER = int(Status.TO_CHARGER), int(Status.QUEUE_CHARGER)
 
 
-def _nearest(pos: np.ndarray, points: np.ndarray, m: int, valid: np.ndarray | None, exclude_self: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Offsets (R, n, m, 2), indices (R, n, m) and present flags (R, n, m) of the m nearest of
-    ``points`` (R, P, 2) to each of ``pos`` (R, n, 2); ``valid`` (R, P) masks points out."""
-    r, n = pos.shape[:2]
-    count = min(m, points.shape[1])
-    if count == 0:
-        return np.zeros((r, n, m, 2)), np.zeros((r, n, m), dtype=np.int64), np.zeros((r, n, m))
-    diff = points[:, None, :, :] - pos[:, :, None, :]
-    d2 = (diff**2).sum(-1)
-    if valid is not None:
-        d2 = np.where(valid[:, None, :], d2, np.inf)
-    if exclude_self:
-        d2[:, np.arange(n), np.arange(n)] = np.inf
-    if count < d2.shape[-1]:
-        part = np.argpartition(d2, count - 1, axis=-1)[..., :count]
-    else:
-        part = np.broadcast_to(np.arange(count), d2.shape)
-    order = np.take_along_axis(d2, part, axis=-1).argsort(axis=-1, kind="stable")
-    near = np.take_along_axis(part, order, axis=-1)
-    present = np.isfinite(np.take_along_axis(d2, near, axis=-1))
-    rel = np.where(present[..., None], np.take_along_axis(diff, near[..., None], axis=2), 0.0)
-    pad = m - count
-    if pad:
-        rel = np.concatenate([rel, np.zeros((r, n, pad, 2))], axis=2)
-        near = np.concatenate([near, np.zeros((r, n, pad), dtype=np.int64)], axis=2)
-        present = np.concatenate([present, np.zeros((r, n, pad), dtype=bool)], axis=2)
-    return rel, near, present.astype(float)
+@njit
+def _nearest(px: float, py: float, points: np.ndarray, valid: np.ndarray, skip: int, m: int, idx: np.ndarray,
+             d2: np.ndarray) -> int:
+    """Indices of the up to ``m`` nearest valid points to (px, py) into ``idx``, nearest first
+    (ties by index), leaving out point ``skip``; returns how many were found. ``d2`` is scratch
+    space for at least ``len(points)`` squared distances."""
+    for i in range(len(points)):
+        dx, dy = points[i, 0] - px, points[i, 1] - py
+        d2[i] = dx * dx + dy * dy if valid[i] and i != skip else np.inf
+    count = 0
+    for _ in range(m):
+        best = -1
+        for i in range(len(points)):
+            if d2[i] < np.inf and (best < 0 or d2[i] < d2[best]):
+                best = i
+        if best < 0:
+            break
+        idx[count] = best
+        d2[best] = np.inf
+        count += 1
+    return count
+
+
+@njit
+def _local_features(pos, true_pos, vel, battery, carry, status, top, column_xy, depots, chargers, depot_load,
+                    charger_load, half, max_speed, capacity, height_scale, m_rob, m_blk, out):
+    """s_local of every robot of every site into ``out`` (R, n, local_size): own position,
+    velocity, battery, carrying, status one-hot; offsets of the ``m_rob`` nearest robots and the
+    ``m_blk`` nearest built columns (with their height), each with a present flag; offset and load
+    of the nearest depot and charger. Positions are relative and divided by ``half``."""
+    n_sites, n = pos.shape[:2]
+    everyone = np.ones(n, dtype=np.bool_)
+    every_depot = np.ones(len(depots), dtype=np.bool_)
+    every_charger = np.ones(len(chargers), dtype=np.bool_)
+    idx = np.empty(max(m_rob, m_blk, 1), dtype=np.int64)
+    d2 = np.empty(max(n, len(column_xy), len(depots), len(chargers)))
+    out[...] = 0.0
+    for b in range(n_sites):
+        built = top[b] > 0
+        for r in range(n):
+            o = out[b, r]
+            px, py = pos[b, r, 0], pos[b, r, 1]
+            o[0], o[1] = px / half, py / half
+            o[2], o[3] = vel[b, r, 0] / max_speed, vel[b, r, 1] / max_speed
+            o[4] = battery[b, r] / capacity
+            o[5] = 1.0 if carry[b, r] else 0.0
+            o[6 + status[b, r]] = 1.0
+            k = 6 + N_STATUS
+            found = _nearest(px, py, true_pos[b], everyone, r, m_rob, idx, d2)
+            for j in range(found):
+                o[k + 2 * j] = (true_pos[b, idx[j], 0] - px) / half
+                o[k + 2 * j + 1] = (true_pos[b, idx[j], 1] - py) / half
+                o[k + 2 * m_rob + j] = 1.0
+            k += 3 * m_rob
+            found = _nearest(px, py, column_xy, built, -1, m_blk, idx, d2)
+            for j in range(found):
+                o[k + 2 * j] = (column_xy[idx[j], 0] - px) / half
+                o[k + 2 * j + 1] = (column_xy[idx[j], 1] - py) / half
+                o[k + 2 * m_blk + j] = top[b, idx[j]] / height_scale
+                o[k + 3 * m_blk + j] = 1.0
+            k += 4 * m_blk
+            _nearest(px, py, depots, every_depot, -1, 1, idx, d2)
+            o[k], o[k + 1] = (depots[idx[0], 0] - px) / half, (depots[idx[0], 1] - py) / half
+            o[k + 2] = depot_load[b, idx[0]] / n
+            _nearest(px, py, chargers, every_charger, -1, 1, idx, d2)
+            o[k + 3], o[k + 4] = (chargers[idx[0], 0] - px) / half, (chargers[idx[0], 1] - py) / half
+            o[k + 5] = charger_load[b, idx[0]] / n
+
+
+@njit
+def _remaining(status, timer, pos, task, depot, pose, charger, depots, poses, chargers, depot_pose_dist, block_z, v,
+               pick_time, place_time, lift_time) -> float:
+    """Estimated seconds until a robot's current task or errand ends (0 when it has none)."""
+    place = place_time + block_z[max(task, 0)] * lift_time
+    d, p, c = max(depot, 0), max(pose, 0), max(charger, 0)
+    if status == _TO_DEPOT or status == _QUEUE_DEPOT or status == _PICKING:
+        go = length(depots[d, 0] - pos[0], depots[d, 1] - pos[1]) / v if status == _TO_DEPOT else 0.0
+        pick = timer if status == _PICKING else pick_time
+        return go + pick + depot_pose_dist[d, p] / v + place
+    if status == _TO_SITE:
+        return length(poses[p, 0] - pos[0], poses[p, 1] - pos[1]) / v + place
+    if status == _PLACING or status == _CHARGING or status == _WAITING:
+        return timer
+    if status == _TO_CHARGER or status == _QUEUE_CHARGER:
+        return length(chargers[c, 0] - pos[0], chargers[c, 1] - pos[1]) / v
+    return 0.0
+
+
+@njit
+def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_contention, block_state, status, timer_end,
+                   clock, task, depot, pose, charger, depots, block_xy, poses, chargers, depot_pose_dist, block_z, half,
+                   n_layer_bins, v, pick_time, place_time, lift_time, out):
+    """s_task of every robot of every site into ``out`` (R, n, 9 K + 2): per candidate slot the
+    offsets to its depot and its place, estimated completion time, priority rank among the open
+    tasks, layer, contention, valid flag (all zero for an empty slot); then the current task's
+    remaining estimate and whether there is one."""
+    n_sites, n, k = offers.shape
+    n_feat = len(TASK_SLOT_FEATURES)
+    before = np.empty(block_state.shape[1], dtype=np.int64)
+    for b in range(n_sites):
+        n_open = 0
+        for t in range(block_state.shape[1]):
+            before[t] = n_open
+            n_open += block_state[b, t] == _OPEN
+        n_open = max(1, n_open)
+        for r in range(n):
+            o = out[b, r]
+            px, py = pos[b, r, 0], pos[b, r, 1]
+            for j in range(k):
+                offered = offers[b, r, j] >= 0
+                t = offers[b, r, j] if offered else 0
+                d = offer_depot[b, r, j] if offered else 0
+                keep = 1.0 if offered else 0.0
+                s = o[j * n_feat : (j + 1) * n_feat]
+                s[0] = (depots[d, 0] - px) / half * keep
+                s[1] = (depots[d, 1] - py) / half * keep
+                s[2] = (block_xy[t, 0] - px) / half * keep
+                s[3] = (block_xy[t, 1] - py) / half * keep
+                s[4] = offer_eta[b, r, j] / ETA_SCALE * keep
+                s[5] = before[t] / n_open * keep
+                s[6] = block_z[t] / n_layer_bins * keep
+                s[7] = offer_contention[b, r, j] / max(1, n - 1) * keep
+                s[8] = (1.0 if offer_valid[b, r, j] else 0.0) * keep
+            te = timer_end[b, r]
+            timer = te - clock[b] if np.isfinite(te) else 0.0
+            remaining = _remaining(status[b, r], timer, pos[b, r], task[b, r], depot[b, r], pose[b, r], charger[b, r],
+                                   depots, poses, chargers, depot_pose_dist, block_z, v, pick_time, place_time, lift_time)
+            o[k * n_feat] = remaining / ETA_SCALE
+            o[k * n_feat + 1] = 1.0 if task[b, r] >= 0 else 0.0
 
 
 class ObservationBuilder:
@@ -103,84 +206,27 @@ class ObservationBuilder:
         if noise is not None:
             pos = pos + noise[..., :2]
             vel = vel + noise[..., 2:4]
-        r, n = len(rows), self.n
-        rob_rel, _, rob_on = _nearest(pos, true_pos, self.m_rob, None, exclude_self=True)
-        top = st.column_top[rows]
-        columns = np.broadcast_to(self.column_xy, (r, *self.column_xy.shape))
-        blk_rel, blk_idx, blk_on = _nearest(pos, columns, self.m_blk, top > 0, exclude_self=False)
-        height = np.take_along_axis(top[:, None, :], blk_idx, axis=-1) / self.height_scale
-        fixed = lambda points: np.broadcast_to(points, (r, *points.shape))  # noqa: E731
-        dep_rel, dep_idx, _ = _nearest(pos, fixed(lay.depots), 1, None, exclude_self=False)
-        chg_rel, chg_idx, _ = _nearest(pos, fixed(lay.chargers), 1, None, exclude_self=False)
-        parts = [
-            self._own(rows, pos, vel),
-            (rob_rel / self.half).reshape(r, n, -1),
-            rob_on,
-            (blk_rel / self.half).reshape(r, n, -1),
-            height * blk_on,
-            blk_on,
-            dep_rel[:, :, 0] / self.half,
-            np.take_along_axis(st.depot_load[rows], dep_idx[:, :, 0], axis=1)[..., None] / n,
-            chg_rel[:, :, 0] / self.half,
-            np.take_along_axis(st.charger_load[rows], chg_idx[:, :, 0], axis=1)[..., None] / n,
-        ]
-        return np.concatenate(parts, axis=-1)
-
-    def remaining_estimate(self, rows: np.ndarray) -> np.ndarray:
-        """(R, n) estimated seconds until each robot's current task or errand ends (0 when idle),
-        divided by ``ETA_SCALE``."""
-        st, cfg = self.store, self.cfg
-        lay = st.layout
-        v = cfg.robot.max_speed
-        status, pos = st.status[rows], st.pos[rows]
-        timer_end = st.timer_end[rows]
-        timer = np.where(np.isfinite(timer_end), timer_end - st.clock[rows][:, None], 0.0)
-        place = cfg.task.place_time + self.block_z[np.maximum(st.task[rows], 0)] * cfg.task.lift_time_per_layer
-        d, p, c = (np.maximum(getattr(st, name)[rows], 0) for name in ("depot", "pose", "charger"))
-        go = np.where(status == Status.TO_DEPOT, vector_length(lay.depots[d] - pos) / v, 0.0)
-        pick = np.where(status == Status.PICKING, timer, cfg.task.pick_time)
-        fetch = go + pick + lay.depot_pose_dist[d, p] / v + place
-        carry = vector_length(lay.poses[p] - pos) / v + place
-        charge = vector_length(lay.chargers[c] - pos) / v
-        out = np.select(
-            [np.isin(status, _FETCHING), status == Status.TO_SITE, np.isin(status, _TIMED), np.isin(status, _TO_CHARGER)],
-            [fetch, carry, timer, charge],
-            0.0,
-        )
-        return out / ETA_SCALE
+        out = np.empty((len(rows), self.n, self.local_size))
+        robot = self.cfg.robot
+        _local_features(pos, true_pos, vel, st.battery[rows], st.carry[rows], st.status[rows], st.column_top[rows],
+                        self.column_xy, lay.depots, lay.chargers, st.depot_load[rows], st.charger_load[rows], self.half,
+                        robot.max_speed, robot.battery_capacity, self.height_scale, self.m_rob, self.m_blk, out)
+        return out
 
     def task(self, rows: np.ndarray) -> np.ndarray:
-        st = self.store
+        """s_task of every robot of the sites at ``rows``: the K candidate slots, then the current
+        task's remaining estimate and whether there is one."""
+        st, cfg = self.store, self.cfg
         lay = st.layout
-        r, n = len(rows), self.n
-        offers = st.offers[rows]
-        pos = st.pos[rows][:, :, None, :]
-        offered = offers >= 0
-        safe = np.where(offered, offers, 0)
-        depot = np.where(offered, st.offer_depot[rows], 0)
-        pick = lay.depots[depot] - pos
-        place = lay.block_xy[safe] - pos
-        open_ = st.block_state[rows] == BlockState.OPEN
-        before = np.cumsum(open_, axis=1) - open_
-        n_open = np.maximum(1, open_.sum(axis=1))
-        rank = np.take_along_axis(before, safe.reshape(r, -1), axis=1).reshape(safe.shape) / n_open[:, None, None]
-        slots = np.stack(
-            [
-                pick[..., 0] / self.half,
-                pick[..., 1] / self.half,
-                place[..., 0] / self.half,
-                place[..., 1] / self.half,
-                st.offer_eta[rows] / ETA_SCALE,
-                rank,
-                self.block_z[safe] / self.cfg.obs.n_layer_bins,
-                st.offer_contention[rows] / max(1, n - 1),
-                st.offer_valid[rows].astype(float),
-            ],
-            axis=-1,
+        out = np.empty((len(rows), self.n, self.task_size))
+        _task_features(
+            st.pos[rows], st.offers[rows], st.offer_depot[rows], st.offer_eta[rows], st.offer_valid[rows],
+            st.offer_contention[rows], st.block_state[rows], st.status[rows], st.timer_end[rows], st.clock[rows],
+            st.task[rows], st.depot[rows], st.pose[rows], st.charger[rows], lay.depots, lay.block_xy, lay.poses,
+            lay.chargers, lay.depot_pose_dist, self.block_z, self.half, cfg.obs.n_layer_bins, cfg.robot.max_speed,
+            cfg.task.pick_time, cfg.task.place_time, cfg.task.lift_time_per_layer, out,
         )
-        slots *= offered[..., None]
-        task = st.task[rows]
-        return np.concatenate([slots.reshape(r, n, -1), self.remaining_estimate(rows)[..., None], (task >= 0)[..., None]], axis=-1)
+        return out
 
     def global_part(self, rows: np.ndarray) -> np.ndarray:
         st = self.store

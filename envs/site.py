@@ -110,6 +110,9 @@ class Site:
         ]
         self.block_column, self.column_xy = store.block_column, store.column_xy
         self.lift_energy = store.lift_energy
+        bins = cfg.obs.n_layer_bins
+        self._layer_bin = np.minimum(self.block_z, bins - 1)  # layers beyond the bins merge into the last
+        self._bin_total = np.bincount(self._layer_bin, minlength=bins).astype(float)
         self.time_limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
         store.time_limit[row] = self.time_limit
         self.substeps = 0  # physics substeps taken over the Site's lifetime (for benchmarks)
@@ -175,8 +178,7 @@ class Site:
         self.block_owner = np.full(self.n_blocks, -1, dtype=np.int64)
         self._stab_num = 0.0
         self._stab_den = 0.0
-        self.layer_placed = np.zeros(self.structure.n_layers, dtype=np.int64)
-        self.layer_total = np.bincount(self.block_z, minlength=self.structure.n_layers)
+        self.bin_placed = np.zeros(cfg.obs.n_layer_bins)
 
         self.status[:] = Status.IDLE
         for name in ("task", "depot", "charger", "pose"):
@@ -278,21 +280,14 @@ class Site:
         blocks whose neighbour is placed too (1 for an empty or fully interlocked structure)."""
         return 1.0 if self._stab_den == 0 else self._stab_num / self._stab_den
 
-    def layer_progress(self) -> np.ndarray:
-        """Per-layer placed share, binned into ``obs.n_layer_bins`` entries (top bins merge)."""
-        bins = self.cfg.obs.n_layer_bins
-        idx = np.minimum(np.arange(len(self.layer_total)), bins - 1)
-        placed = np.bincount(idx, weights=self.layer_placed, minlength=bins)
-        total = np.bincount(idx, weights=self.layer_total, minlength=bins)
-        return np.divide(placed, total, out=np.zeros(bins), where=total > 0)
-
     def global_vector(self) -> np.ndarray:
         """True global progress: placed share, stability, remaining share, active robots share,
         elapsed share of the time limit, per-layer progress."""
+        out = np.zeros(GLOBAL_HEAD + len(self.bin_placed))
         placed = self.n_placed / self.n_blocks
-        active = float((~DOWN[self.status]).mean())
-        head = [placed, self.stability(), 1.0 - placed, active, self.time / self.time_limit]
-        return np.concatenate([np.array(head), self.layer_progress()])
+        out[:GLOBAL_HEAD] = placed, self.stability(), 1.0 - placed, float((~DOWN[self.status]).mean()), self.time / self.time_limit
+        np.divide(self.bin_placed, self._bin_total, out=out[GLOBAL_HEAD:], where=self._bin_total > 0)
+        return out
 
     # ------------------------------------------------------------------ masks and offers
     def action_mask(self) -> np.ndarray:
@@ -515,7 +510,7 @@ class Site:
         t = int(self.task[r])
         self.block_state[t] = BlockState.PLACED
         self.n_placed += 1
-        self.layer_placed[self.block_z[t]] += 1
+        self.bin_placed[self._layer_bin[t]] += 1
         col = self.block_column[t]
         self.column_top[col] = self.layout.block_height[t]
         placed_nb = sum(1 for j in self.neighbours[t] if self.block_state[j] == BlockState.PLACED)
