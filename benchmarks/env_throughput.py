@@ -1,9 +1,10 @@
 """Env throughput with random legal actions: simulated seconds and robot decisions per wall second.
 
 For each scenario it runs the PettingZoo env and the TorchRL env at B=1 and B=32 for a fixed wall
-budget, then times pymunk alone on the same world for the same number of physics substeps (the
-floor) and prints the share of step time spent inside pymunk. Each case starts with a few untimed
-steps, so numba's one-off compilation of the kernels is not counted.
+budget, timing in the same run the pymunk part of every physics substep (velocity commands in,
+pymunk's step, state out: the floor) and printing the share of wall time spent inside pymunk.
+Each case starts with a few untimed steps, so numba's one-off compilation of the kernels is not
+counted, and is repeated; the table shows the median run.
 
 "Robot decisions" counts every robot action the policy produced (B x N per env step); "choices"
 counts only robots that had more than one legal action (a real allocation decision).
@@ -22,7 +23,6 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-import pymunk
 import torch
 
 import arl
@@ -38,21 +38,42 @@ def _masked_random(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 WARMUP_STEPS = 20  # untimed steps first: numba compiles (or loads from its cache) the kernels on first use
 
 
-def _timed(step: Callable[[], tuple[float, int]], seconds: float, sites: list) -> tuple[float, int, int, float, int]:
+class _PymunkClock:
+    """While active, times every :meth:`RobotBodies.step` (the robots' velocity commands into
+    pymunk, pymunk's step, positions and velocities back): the pymunk part of a run's substeps.
+    The wrapper's own cost (two clock reads per substep) lands in wall time, not in pymunk time."""
+
+    def __enter__(self) -> _PymunkClock:
+        self.seconds = 0.0
+        self._step = step = RobotBodies.step
+
+        def timed(bodies: RobotBodies, *args: object) -> None:
+            t = time.perf_counter()
+            step(bodies, *args)
+            self.seconds += time.perf_counter() - t
+
+        RobotBodies.step = timed
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        RobotBodies.step = self._step
+
+
+def _timed(step: Callable[[], tuple[float, int]], seconds: float) -> tuple[float, int, int, float, float]:
     """Run ``step`` (returns simulated seconds and choices) for ``seconds`` of wall time after the
-    warm-up; return simulated s, steps, choices, wall s and the physics substeps taken."""
+    warm-up; return simulated s, steps, choices, wall s and the seconds spent in pymunk."""
     for _ in range(WARMUP_STEPS):
         step()
-    substeps = sum(s.substeps for s in sites)
     sim, steps, choices = 0.0, 0, 0
-    start = time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        s, c = step()
-        sim += s
-        choices += c
-        steps += 1
-    wall = time.perf_counter() - start
-    return sim, steps, choices, wall, sum(s.substeps for s in sites) - substeps
+    with _PymunkClock() as clock:
+        start = time.perf_counter()
+        while time.perf_counter() - start < seconds:
+            s, c = step()
+            sim += s
+            choices += c
+            steps += 1
+        wall = time.perf_counter() - start
+    return sim, steps, choices, wall, clock.seconds
 
 
 def bench_pettingzoo(scenario: str, seconds: float) -> dict:
@@ -72,7 +93,7 @@ def bench_pettingzoo(scenario: str, seconds: float) -> dict:
             state["obs"], _ = env.reset(seed=state["episode"])
         return sim, int((mask.sum(1) > 1).sum())
 
-    return _result("pettingzoo", 1, env.site.n, *_timed(step, seconds, [env.site]), env.site)
+    return _result("pettingzoo", 1, env.site.n, *_timed(step, seconds))
 
 
 def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
@@ -90,25 +111,10 @@ def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
         sim = float(out.get(("next", *event_key("elapsed"))).reshape(batch, -1)[:, 0].sum())
         return sim, int((mask.sum(-1) > 1).sum())
 
-    return _result(f"torchrl B={batch}", batch, env.n_agents, *_timed(step, seconds, env.sites), env.sites[0])
+    return _result(f"torchrl B={batch}", batch, env.n_agents, *_timed(step, seconds))
 
 
-def pymunk_floor(site, repeats: int = 2000) -> float:
-    """Seconds per substep of pymunk alone on a copy of this world: the same C calls a substep
-    makes (set the robots' velocities, step, read positions and velocities back)."""
-    space = site.space.copy()
-    bodies = [b for b in space.bodies if b.body_type == pymunk.Body.DYNAMIC]
-    robots = RobotBodies(space, bodies)
-    velocity, pos, vel = (np.zeros((len(bodies), 2)) for _ in range(3))
-    dt = site.cfg.physics.dt
-    start = time.perf_counter()
-    for _ in range(repeats):
-        robots.step(velocity, dt, pos, vel)
-    return (time.perf_counter() - start) / repeats
-
-
-def _result(api, batch, n_robots, sim, steps, choices, wall, substeps, site) -> dict:
-    floor = pymunk_floor(site) * substeps
+def _result(api, batch, n_robots, sim, steps, choices, wall, pymunk_s) -> dict:
     return {
         "api": api,
         "batch": batch,
@@ -118,7 +124,7 @@ def _result(api, batch, n_robots, sim, steps, choices, wall, substeps, site) -> 
         "robot_decisions_per_s": round(steps * batch * n_robots / wall, 1),
         "choices_per_s": round(choices / wall, 1),
         "env_steps_per_s": round(steps / wall, 1),
-        "pymunk_share": round(floor / wall, 3),
+        "pymunk_share": round(pymunk_s / wall, 3),
     }
 
 

@@ -115,7 +115,6 @@ class Site:
         self._bin_total = np.bincount(self._layer_bin, minlength=bins).astype(float)
         self.time_limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
         store.time_limit[row] = self.time_limit
-        self.substeps = 0  # physics substeps taken over the Site's lifetime (for benchmarks)
 
     # ------------------------------------------------------------------ scalars kept in the store
     @property
@@ -400,7 +399,6 @@ class Site:
         """Command the robots' velocities (n, 2), step this site's pymunk world by ``h`` seconds
         and read back where the robots are and how fast they go."""
         self.robot_bodies.step(cmd, h, self.pos, self.vel)
-        self.substeps += 1
 
     def next_waypoint(self, r: int) -> None:
         """Robot ``r`` passed its intermediate waypoint: head for the next one."""
