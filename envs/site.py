@@ -62,9 +62,18 @@ def step_sites(store: SiteStore, rows: Sequence[int] | np.ndarray, actions: np.n
     their next decision epochs in one lock-step pass; return each site's event counters."""
     rows = np.asarray(rows, dtype=np.int64)
     sites = [store.sites[b] for b in rows]
-    store.mask[rows] = action_masks(store, rows)
-    for site, a in zip(sites, actions):
-        site.begin_step(a)
+    mask = action_masks(store, rows)
+    store.mask[rows] = mask
+    actions = np.asarray(actions, dtype=np.int64).reshape(mask.shape[:2])
+    n_actions = mask.shape[-1]
+    k = n_actions - 3
+    legal = np.take_along_axis(mask, np.clip(actions, 0, n_actions - 1)[..., None], axis=-1)[..., 0]
+    legal &= (actions >= 0) & (actions < n_actions)
+    fallback = np.where(store.status[rows] == Status.IDLE, np.where(mask[..., k], k, k + 1), k + 2)
+    actions = np.where(legal, actions, fallback)
+    invalid = (~legal).sum(axis=1).tolist()
+    for site, a, bad in zip(sites, actions, invalid):
+        site.begin_step(a, bad)
     advance(store, rows[~(store.status[rows] == Status.IDLE).any(axis=1)])
     events = [site.end_step() for site in sites]
     compute_offers(store, rows)
@@ -307,13 +316,14 @@ class Site:
         """Apply one action per robot, advance to the next decision epoch, return event counters."""
         return step_sites(self.store, [self.row], np.asarray(actions)[None])[0]
 
-    def begin_step(self, actions: np.ndarray) -> None:
-        """First half of a step (see :func:`step_sites`): apply the actions."""
-        actions = np.asarray(actions, dtype=np.int64).reshape(self.n)
+    def begin_step(self, actions: np.ndarray, invalid: int) -> None:
+        """First half of a step (see :func:`step_sites`): apply the actions, already made legal
+        (``invalid`` of them were not and were replaced by a wait, recharge or continue)."""
         self._step_events = self._zero_events()
         self._energy0 = self.energy.sum(axis=1)
         self._placed0 = self.n_placed
         self._t0 = self.time
+        self.invalid_actions += invalid
         self._apply_actions(actions)
 
     def end_step(self) -> dict[str, np.ndarray]:
@@ -325,16 +335,9 @@ class Site:
         return ev
 
     def _apply_actions(self, actions: np.ndarray) -> None:
-        mask = self.mask
-        legal = mask[np.arange(self.n), np.clip(actions, 0, self.n_actions - 1)] & (actions >= 0) & (
-            actions < self.n_actions
-        )
-        self.invalid_actions += int((~legal).sum())
-        deciding = self.needs_decision
-        fallback = np.where(deciding, np.where(mask[:, self.WAIT], self.WAIT, self.RECHARGE), self.CONTINUE)
-        actions = np.where(legal, actions, fallback)
+        deciding = np.flatnonzero(self.needs_decision)
         claims: dict[int, list[int]] = {}
-        for r in np.flatnonzero(deciding):
+        for r in deciding:
             a = int(actions[r])
             if a < self.k:
                 claims.setdefault(int(self.offers[r, a]), []).append(int(r))
@@ -343,7 +346,7 @@ class Site:
                 self.timer_end[r] = self.time + self.cfg.task.wait_time
             elif a == self.RECHARGE:
                 self._start_recharge(int(r))
-        slot_of = {int(r): int(actions[r]) for r in np.flatnonzero(deciding)}
+        slot_of = {int(r): int(actions[r]) for r in deciding}
         for task, robots in claims.items():
             if self.cfg.decision.tie_break == "eta":
                 robots.sort(key=lambda r: (self.offer_eta[r, slot_of[r]], r))
@@ -447,7 +450,8 @@ class Site:
             lift = self.lift_energy[t]
             self.energy[r, 2] += lift
             self.battery[r] -= lift
-            self.check_battery()
+            if self.battery[r] <= 0.0:
+                self.check_battery()
 
     def _stop(self, r: int, status: int) -> None:
         self.status[r] = status
