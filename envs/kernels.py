@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from .codes import DOWN, MOVING, PHASE, UP, Status
+from .jit import njit
 
 EPS = 1e-9
 MIN_SUBSTEP = 0.1  # shortest physics substep, as a share of physics.dt
@@ -33,10 +33,9 @@ _SIN_SIDE = float(np.sin(np.array([SIDESTEP_ANGLE]))[0])
 _IDLE = int(Status.IDLE)
 _TO_SITE = int(Status.TO_SITE)
 _CHARGING = int(Status.CHARGING)
-_jit = numba.njit(cache=True, nogil=True)
 
 
-@_jit
+@njit
 def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast, dt,
          active, h, stepped, moving, order):
     """Drop sites that reached their epoch from ``active``; for the rest pick the substep ``h``:
@@ -76,7 +75,7 @@ def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fau
     return n_stepped if any_active else -1
 
 
-@_jit
+@njit
 def passed_waypoints(moving, has_more, waypoint, pos, passed):
     """Moving robots within ``WAYPOINT_RADIUS`` of an intermediate waypoint; returns whether any."""
     found = False
@@ -91,7 +90,7 @@ def passed_waypoints(moving, has_more, waypoint, pos, passed):
     return found
 
 
-@_jit
+@njit
 def command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h, v_max, a_max,
             cmd, speed, prev2):
     """Commanded velocities toward each moving robot's waypoint within the speed and acceleration
@@ -120,7 +119,7 @@ def command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, si
             cmd[b, r, 1] = vy + dvy * step
 
 
-@_jit
+@njit
 def accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time, idle_power,
            charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying):
     """Idle power, drive energy (rolling resistance at the commanded speed plus any gain in kinetic
@@ -157,7 +156,7 @@ def accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery
     return found
 
 
-@_jit
+@njit
 def stalls_and_arrivals(status, h, stepped, moving, speed, vel, pos, goal, goal_radius, task, block_xy, reach,
                         clock, stall_time, pose_stall, errand_stall, sidestep_until, arrived, give_up):
     """Stall timers of moving robots that barely move (stalled for ``STALL_TIME`` s, a robot
@@ -206,7 +205,7 @@ def stalls_and_arrivals(status, h, stepped, moving, speed, vel, pos, goal, goal_
     return found
 
 
-@_jit
+@njit
 def due_sites(active, clock, timer_end, next_fault, next_broadcast, due):
     """Active sites with a timer, fault or broadcast due now; returns whether any."""
     found = False
