@@ -116,12 +116,12 @@ train:
   eval_every: 40
   eval_episodes: 5
   eval_seed: 10000
-  checkpoint_every: 100000
+  checkpoint_every: 25
   progress: false
 logger:
   csv: true
   wandb:
     mode: offline
     project: arl-dta
-output: results/iql_site10x100
+output: outputs/iql_retrain
 overwrite: false

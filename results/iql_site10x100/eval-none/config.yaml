@@ -93,7 +93,7 @@ eval:
   seed: 0
   progress: false
 seed: 0
-checkpoint: results/iql_site10x100/checkpoints/best.pt
+checkpoint: outputs/iql_retrain/checkpoints/best.pt
 resume: null
 train:
   n_envs: 8
@@ -109,5 +109,5 @@ logger:
   wandb:
     mode: offline
     project: arl-dta
-output: results/iql_site10x100/eval-none
+output: outputs/iql_retrain/eval-none
 overwrite: true
