@@ -125,5 +125,5 @@ logger:
   wandb:
     mode: offline
     project: arl-dta
-output: results/vdn_site10x100
+output: outputs/vdn_retrain
 overwrite: false

@@ -109,7 +109,7 @@ eval:
   seed: 0
   progress: false
 seed: 0
-checkpoint: results/vdn_site10x100/checkpoints/best.pt
+checkpoint: outputs/vdn_retrain/checkpoints/best.pt
 resume: null
 train:
   n_envs: 8
@@ -125,5 +125,5 @@ logger:
   wandb:
     mode: offline
     project: arl-dta
-output: results/vdn_site10x100/eval-none
+output: outputs/vdn_retrain/eval-none
 overwrite: true
