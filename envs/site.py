@@ -25,9 +25,9 @@ from .bodies import RobotBodies
 from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, BlockState, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
+from .kernels import EPS as _EPS
 from .layout import SiteLayout
 from .offers import compute_offers, critical_energy
-from .kernels import EPS as _EPS
 from .physics import advance
 from .store import GLOBAL_HEAD, SiteStore
 from .structure import Structure, load_structure
