@@ -123,5 +123,5 @@ logger:
   wandb:
     mode: offline
     project: arl-dta
-output: results/iql_shared_site10x100
+output: outputs/iql_shared_retrain
 overwrite: false

@@ -107,7 +107,7 @@ eval:
   seed: 0
   progress: false
 seed: 0
-checkpoint: results/iql_shared_site10x100/checkpoints/best.pt
+checkpoint: outputs/iql_shared_retrain/checkpoints/best.pt
 resume: null
 train:
   n_envs: 8
@@ -123,5 +123,5 @@ logger:
   wandb:
     mode: offline
     project: arl-dta
-output: results/iql_shared_site10x100/eval-none
-overwrite: true
+output: outputs/iql_shared_retrain/eval-none
+overwrite: false
