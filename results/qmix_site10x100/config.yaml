@@ -125,5 +125,5 @@ logger:
   wandb:
     mode: offline
     project: arl-dta
-output: results/qmix_site10x100
+output: outputs/qmix_retrain
 overwrite: false

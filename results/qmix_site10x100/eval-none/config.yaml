@@ -109,7 +109,7 @@ eval:
   seed: 0
   progress: false
 seed: 0
-checkpoint: results/qmix_site10x100/checkpoints/best.pt
+checkpoint: outputs/qmix_retrain/checkpoints/best.pt
 resume: null
 train:
   n_envs: 8
@@ -125,5 +125,5 @@ logger:
   wandb:
     mode: offline
     project: arl-dta
-output: results/qmix_site10x100/eval-none
-overwrite: true
+output: outputs/qmix_retrain/eval-none
+overwrite: false
