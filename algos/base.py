@@ -55,12 +55,12 @@ def default_actions(ctx: DecisionContext, recharge_below: float) -> np.ndarray:
     ``recharge`` when its battery is below ``recharge_below`` of capacity or no slot is valid,
     else ``wait`` (falling back to whichever of the two is legal)."""
     site, mask = ctx.site, ctx.action_mask
-    actions = np.full(site.n, site.CONTINUE, dtype=np.int64)
+    actions = np.full(site.n, site.actions.cont, dtype=np.int64)
     deciding = site.needs_decision
     low = site.battery < recharge_below * site.cfg.robot.battery_capacity
     no_task = ~mask[:, : site.k].any(axis=1)
-    want_charge = (low | no_task) & mask[:, site.RECHARGE]
-    choice = np.where(want_charge | ~mask[:, site.WAIT], site.RECHARGE, site.WAIT)
+    want_charge = (low | no_task) & mask[:, site.actions.recharge]
+    choice = np.where(want_charge | ~mask[:, site.actions.wait], site.actions.recharge, site.actions.wait)
     actions[deciding] = choice[deciding]
     return actions
 
@@ -69,7 +69,7 @@ def takes_tasks(ctx: DecisionContext, recharge_below: float) -> np.ndarray:
     """Deciding robots that should be given a task: some slot is valid and the battery is fine."""
     site, mask = ctx.site, ctx.action_mask
     low = site.battery < recharge_below * site.cfg.robot.battery_capacity
-    return site.needs_decision & mask[:, : site.k].any(axis=1) & ~(low & mask[:, site.RECHARGE])
+    return site.needs_decision & mask[:, : site.k].any(axis=1) & ~(low & mask[:, site.actions.recharge])
 
 
 def slot_of(site: Site, robot: int, task: int) -> int:

@@ -93,4 +93,4 @@ def make_policy(
     from .envs.core import EnvCore
 
     core = EnvCore(site)
-    return LearnedPolicy.from_checkpoint(checkpoint, spec.config, core.site.n, core.obs.size, core.site.n_actions)
+    return LearnedPolicy.from_checkpoint(checkpoint, spec.config, core.site.n, core.obs.size, core.site.actions.n)

@@ -91,7 +91,7 @@ class Trainer:
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
         base = self.env.base_env
         core = base.core
-        self.algo = learner(algo_cfg, base.n_agents, core.obs.size, core.sites[0].n_actions, self.env.full_action_spec_unbatched, core.obs.state_size)
+        self.algo = learner(algo_cfg, base.n_agents, core.obs.size, core.sites[0].actions.n, self.env.full_action_spec_unbatched, core.obs.state_size)
         self.optimizer = torch.optim.Adam(self.algo.loss.parameters(), lr=algo_cfg.lr)
         self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(algo_cfg.buffer_size), batch_size=algo_cfg.batch_size)
         self.state = RunState()
@@ -108,7 +108,7 @@ class Trainer:
             "algo_cfg": dataclasses.asdict(self.algo_cfg),
             "n_agents": base.n_agents,
             "n_obs": base.core.obs.size,
-            "n_actions": base.core.sites[0].n_actions,
+            "n_actions": base.core.sites[0].actions.n,
             "site": config_to_dict(self.site),
             "reward_terms": self.reward_terms,
             "train_cfg": dataclasses.asdict(self.cfg),

@@ -1,10 +1,12 @@
-"""Integer codes of robot status and block state, and boolean lookup tables over them.
+"""Integer codes of robot status, block state and actions, and boolean lookup tables over them.
 
 Plain ints rather than enums: enum member lookup is too slow for the vectorized physics loop, and
 ``TABLE[status]`` classifies a whole (B, N) status array in one numpy call.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -28,6 +30,29 @@ class Status:
 
 STATUS_NAMES = tuple(n for n, _ in sorted(((k.lower(), v) for k, v in vars(Status).items() if k.isupper()), key=lambda kv: kv[1]))
 N_STATUS = len(STATUS_NAMES)
+
+
+@dataclass(frozen=True)
+class ActionLayout:
+    """A robot's discrete actions: ``k`` offer slots ``0 .. k-1``, then wait, recharge, continue."""
+
+    k: int
+
+    @property
+    def wait(self) -> int:
+        return self.k
+
+    @property
+    def recharge(self) -> int:
+        return self.k + 1
+
+    @property
+    def cont(self) -> int:
+        return self.k + 2
+
+    @property
+    def n(self) -> int:
+        return self.k + 3
 
 
 class BlockState:

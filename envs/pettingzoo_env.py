@@ -40,7 +40,7 @@ class ConstructionEnv(ParallelEnv):
         self.render_mode = render_mode
         self.possible_agents = [f"robot_{i}" for i in range(self.cfg.n_robots)]
         self.agents: list[str] = []
-        n_obs, n_act = self.core.obs.size, self.core.site.n_actions
+        n_obs, n_act = self.core.obs.size, self.core.site.actions.n
         self._obs_space = spaces.Dict(
             {
                 OBSERVATION: spaces.Box(-np.inf, np.inf, (n_obs,), np.float32),
@@ -89,7 +89,7 @@ class ConstructionEnv(ParallelEnv):
     def step(self, actions: Mapping[str, int]) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
             raise RuntimeError("step() called on a finished episode: call reset() first")
-        default = self.core.site.CONTINUE
+        default = self.core.site.actions.cont
         vector = np.array([int(actions.get(a, default)) for a in self.possible_agents])
         tr = self.core.step(vector)
         self._last = tr

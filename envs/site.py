@@ -6,8 +6,9 @@ observations and rewards are computed elsewhere.
 
 Action protocol (per robot, ``n_actions = K + 3``):
   ``0..K-1`` accept offered candidate slot k; ``K`` wait (reject all for ``task.wait_time`` s);
-  ``K+1`` go recharge; ``K+2`` continue (the only legal action of a busy or failed robot).
-An illegal action is treated as *wait* for a deciding robot and *continue* otherwise, and counted.
+  ``K+1`` go recharge; ``K+2`` continue (the only legal action of a busy or failed robot); the
+  layout is :class:`~arl.envs.codes.ActionLayout`. An illegal action is treated as *wait* (as
+  *recharge* where waiting is not allowed) for a deciding robot and *continue* otherwise, and counted.
 Tie-break: when several robots accept the same task in one epoch, the one with the lowest
 estimated completion time wins (``decision.tie_break: eta``; ties and ``index`` -> lowest robot
 index); each loser gets a conflict event and decides again at once, with fresh offers.
@@ -22,7 +23,7 @@ import numpy as np
 import pymunk
 
 from .bodies import RobotBodies
-from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, BlockState, Status
+from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, ActionLayout, BlockState, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
 from .kernels import EPS as _EPS
@@ -34,7 +35,7 @@ from .structure import Structure, load_structure
 
 __all__ = [
     "DOWN", "EVENT_NAMES", "IDLING", "MOVING", "N_STATUS", "STATUS_NAMES", "WORKING",
-    "BlockState", "Site", "Status", "action_masks", "step_sites",
+    "ActionLayout", "BlockState", "Site", "Status", "action_masks", "step_sites",
 ]
 
 SERVICE_RADIUS = 1.5  # a robot this close to a depot or charger joins its queue (m)
@@ -43,17 +44,16 @@ SERVICE_RADIUS = 1.5  # a robot this close to a depot or charger joins its queue
 def action_masks(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarray:
     """(len(rows), n, K+3) bool: the legal actions of every robot of the sites at ``rows``."""
     cfg = store.cfg
-    k = cfg.decision.n_candidates
-    wait, recharge, cont = k, k + 1, k + 2
+    act = ActionLayout(cfg.decision.n_candidates)
     deciding = store.status[rows] == Status.IDLE
     battery = store.battery[rows]
     critical = battery < critical_energy(store, store.pos[rows])
-    mask = np.zeros((*deciding.shape, k + 3), dtype=bool)
-    mask[..., :k] = store.offer_valid[rows] & deciding[..., None]
-    mask[..., wait] = deciding & ~critical
-    mask[..., recharge] = deciding & (battery < 0.98 * cfg.robot.battery_capacity)
-    mask[..., cont] = ~deciding
-    mask[..., wait] |= deciding & ~mask.any(axis=-1)
+    mask = np.zeros((*deciding.shape, act.n), dtype=bool)
+    mask[..., : act.k] = store.offer_valid[rows] & deciding[..., None]
+    mask[..., act.wait] = deciding & ~critical
+    mask[..., act.recharge] = deciding & (battery < 0.98 * cfg.robot.battery_capacity)
+    mask[..., act.cont] = ~deciding
+    mask[..., act.wait] |= deciding & ~mask.any(axis=-1)
     return mask
 
 
@@ -62,14 +62,12 @@ def step_sites(store: SiteStore, rows: Sequence[int] | np.ndarray, actions: np.n
     their next decision epochs in one lock-step pass; return each site's event counters."""
     rows = np.asarray(rows, dtype=np.int64)
     sites = [store.sites[b] for b in rows]
-    mask = action_masks(store, rows)
-    store.mask[rows] = mask
+    act = ActionLayout(store.cfg.decision.n_candidates)
+    mask = store.mask[rows]
     actions = np.asarray(actions, dtype=np.int64).reshape(mask.shape[:2])
-    n_actions = mask.shape[-1]
-    k = n_actions - 3
-    legal = np.take_along_axis(mask, np.clip(actions, 0, n_actions - 1)[..., None], axis=-1)[..., 0]
-    legal &= (actions >= 0) & (actions < n_actions)
-    fallback = np.where(store.status[rows] == Status.IDLE, np.where(mask[..., k], k, k + 1), k + 2)
+    legal = np.take_along_axis(mask, np.clip(actions, 0, act.n - 1)[..., None], axis=-1)[..., 0]
+    legal &= (actions >= 0) & (actions < act.n)
+    fallback = np.where(store.status[rows] == Status.IDLE, np.where(mask[..., act.wait], act.wait, act.recharge), act.cont)
     actions = np.where(legal, actions, fallback)
     invalid = (~legal).sum(axis=1).tolist()
     for site, a, bad in zip(sites, actions, invalid):
@@ -104,8 +102,7 @@ class Site:
             setattr(self, name, view)
         self.n = cfg.n_robots
         self.k = cfg.decision.n_candidates
-        self.n_actions = self.k + 3
-        self.WAIT, self.RECHARGE, self.CONTINUE = self.k, self.k + 1, self.k + 2
+        self.actions = ActionLayout(self.k)
         s = self.structure
         self.n_blocks = s.n_blocks
         self.block_z = store.block_z
@@ -341,10 +338,10 @@ class Site:
             a = int(actions[r])
             if a < self.k:
                 claims.setdefault(int(self.offers[r, a]), []).append(int(r))
-            elif a == self.WAIT:
+            elif a == self.actions.wait:
                 self.status[r] = Status.WAITING
                 self.timer_end[r] = self.time + self.cfg.task.wait_time
-            elif a == self.RECHARGE:
+            elif a == self.actions.recharge:
                 self._start_recharge(int(r))
         slot_of = {int(r): int(actions[r]) for r in deciding}
         for task, robots in claims.items():

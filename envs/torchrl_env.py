@@ -64,7 +64,7 @@ class ConstructionTorchEnv(EnvBase):
         bs = self.batch_size
         n = self.n_agents
         core = self.core
-        n_act = core.sites[0].n_actions
+        n_act = core.sites[0].actions.n
         agent_shape = (*bs, n)
         events = Composite({name: Unbounded((*agent_shape, 1)) for name in EVENT_NAMES}, shape=agent_shape)
         self.observation_spec = Composite(

@@ -42,12 +42,12 @@ def test_truncation_at_time_limit():
 def test_busy_robot_may_only_continue_and_idle_may_choose(small_site):
     small_site.reset(0)
     mask = small_site.action_mask()
-    assert mask[:, : small_site.k].any(axis=1).all() and not mask[:, small_site.CONTINUE].any()
+    assert mask[:, : small_site.k].any(axis=1).all() and not mask[:, small_site.actions.cont].any()
     small_site.step(np.zeros(small_site.n, dtype=int) + np.arange(small_site.n))
     mask = small_site.action_mask()
     busy = ~small_site.needs_decision
     assert busy.any()
-    assert (mask[busy].sum(axis=1) == 1).all() and mask[busy, small_site.CONTINUE].all()
+    assert (mask[busy].sum(axis=1) == 1).all() and mask[busy, small_site.actions.cont].all()
 
 
 def test_conflict_tie_break_by_eta(small_site):
@@ -65,7 +65,7 @@ def test_conflict_tie_break_by_eta(small_site):
 
 def test_illegal_actions_are_mapped_and_counted(small_site):
     small_site.reset(0)
-    small_site.step(np.full(small_site.n, small_site.CONTINUE))
+    small_site.step(np.full(small_site.n, small_site.actions.cont))
     assert small_site.invalid_actions == small_site.n
     assert not small_site.needs_decision.all() or small_site.time > 0
 
@@ -132,11 +132,11 @@ def test_battery_within_bounds_and_recharge_restores(small_site):
     small_site.reset(0)
     cap = small_site.cfg.robot.battery_capacity
     small_site.battery[:] = 0.3 * cap
-    small_site.step(np.full(small_site.n, small_site.RECHARGE))
+    small_site.step(np.full(small_site.n, small_site.actions.recharge))
     assert (small_site.status != Status.IDLE).all()
     full = np.zeros(small_site.n, dtype=bool)
     for _ in range(200):
-        wait = np.where(small_site.needs_decision, small_site.WAIT, small_site.CONTINUE)
+        wait = np.where(small_site.needs_decision, small_site.actions.wait, small_site.actions.cont)
         small_site.step(wait)
         assert ((small_site.battery >= 0) & (small_site.battery <= cap)).all()
         full |= small_site.battery > 0.99 * cap

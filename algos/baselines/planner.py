@@ -46,7 +46,7 @@ class PlannerPolicy(Policy):
         if not robots.size:
             return actions
         if site.time - self.last_plan < self.cfg.replan_interval:
-            actions[robots] = site.WAIT
+            actions[robots] = site.actions.wait
             return actions
         start = time.perf_counter()
         valid = ctx.action_mask[robots, : site.k]
@@ -63,7 +63,7 @@ class PlannerPolicy(Policy):
             if cost[i, j] >= _UNREACHABLE:
                 continue
             r = int(robots[i])
-            actions[r] = slot_of(site, r, int(tasks[j])) if ok else site.WAIT
+            actions[r] = slot_of(site, r, int(tasks[j])) if ok else site.actions.wait
         return actions
 
     def stats(self) -> dict[str, float]:
