@@ -59,7 +59,8 @@ def action_masks(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarr
 
 def step_sites(store: SiteStore, rows: Sequence[int] | np.ndarray, actions: np.ndarray) -> list[dict[str, np.ndarray]]:
     """Apply ``actions[i]`` (one per robot) to the site at ``rows[i]`` and advance all of them to
-    their next decision epochs in one lock-step pass; return each site's event counters."""
+    their next decision epochs in one lock-step pass; return each site's event counters. Actions
+    are checked against the masks of the last reset or step, the ones the agents were given."""
     rows = np.asarray(rows, dtype=np.int64)
     sites = [store.sites[b] for b in rows]
     act = ActionLayout(store.cfg.decision.n_candidates)
@@ -210,6 +211,12 @@ class Site:
         self._process_broadcasts()
         self._step_events = self._zero_events()
         self._compute_offers()
+        self.refresh_mask()
+
+    def refresh_mask(self) -> None:
+        """Recompute the legal actions from the current state. Steps check actions against the
+        mask of the last reset or step (what the agents saw), so a caller that changes robot state
+        directly (a test, a scripted scenario) calls this before the next step."""
         self.mask[:] = action_masks(self.store, [self.row])[0]
 
     def _build_world(self) -> None:

@@ -132,6 +132,7 @@ def test_battery_within_bounds_and_recharge_restores(small_site):
     small_site.reset(0)
     cap = small_site.cfg.robot.battery_capacity
     small_site.battery[:] = 0.3 * cap
+    small_site.refresh_mask()
     small_site.step(np.full(small_site.n, small_site.actions.recharge))
     assert (small_site.status != Status.IDLE).all()
     full = np.zeros(small_site.n, dtype=bool)
