@@ -44,7 +44,7 @@ SERVICE_RADIUS = 1.5  # a robot this close to a depot or charger joins its queue
 def action_masks(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarray:
     """(len(rows), n, K+3) bool: the legal actions of every robot of the sites at ``rows``."""
     cfg = store.cfg
-    act = ActionLayout(cfg.decision.n_candidates)
+    act = store.actions
     deciding = store.status[rows] == Status.IDLE
     battery = store.battery[rows]
     critical = battery < critical_energy(store, store.pos[rows])
@@ -63,7 +63,7 @@ def step_sites(store: SiteStore, rows: Sequence[int] | np.ndarray, actions: np.n
     are checked against the masks of the last reset or step, the ones the agents were given."""
     rows = np.asarray(rows, dtype=np.int64)
     sites = [store.sites[b] for b in rows]
-    act = ActionLayout(store.cfg.decision.n_candidates)
+    act = store.actions
     mask = store.mask[rows]
     actions = np.asarray(actions, dtype=np.int64).reshape(mask.shape[:2])
     legal = np.take_along_axis(mask, np.clip(actions, 0, act.n - 1)[..., None], axis=-1)[..., 0]
@@ -103,7 +103,7 @@ class Site:
             setattr(self, name, view)
         self.n = cfg.n_robots
         self.k = cfg.decision.n_candidates
-        self.actions = ActionLayout(self.k)
+        self.actions: ActionLayout = store.actions
         s = self.structure
         self.n_blocks = s.n_blocks
         self.block_z = store.block_z

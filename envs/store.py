@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .codes import ActionLayout
 from .config import SiteConfig
 from .layout import SiteLayout, build_layout
 from .structure import Structure
@@ -45,7 +46,7 @@ def state_fields(cfg: SiteConfig, structure: Structure) -> dict[str, tuple[tuple
         "offer_eta": ((n, k), f),
         "offer_valid": ((n, k), b),
         "offer_contention": ((n, k), f),
-        "mask": ((n, k + 3), b),
+        "mask": ((n, ActionLayout(k).n), b),
     }
     site = {
         "block_state": ((structure.n_blocks,), i),
@@ -69,6 +70,7 @@ class SiteStore:
         self.cfg = cfg
         self.structure = structure
         self.layout: SiteLayout = build_layout(cfg, structure)
+        self.actions = ActionLayout(cfg.decision.n_candidates)
         self.block_z = structure.cells[:, 2].copy()
         columns: dict[tuple[int, int], int] = {}
         self.block_column = np.array([columns.setdefault((x, y), len(columns)) for x, y, _ in structure.cells.tolist()])
