@@ -9,10 +9,11 @@ documents exactly what it uses. The shared battery rule keeps that part identica
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..envs.schema import param
 from ..envs.site import Site
 
 
@@ -20,7 +21,7 @@ from ..envs.site import Site
 class BatteryRuleConfig:
     """The battery rule every rule-based baseline shares (their configs extend this one)."""
 
-    recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # go recharge below this battery share
+    recharge_below: float = param(0.2, ge=0.0, le=1.0)  # go recharge below this battery share
 
 
 @dataclass

@@ -10,7 +10,7 @@ of each robot depends only on its own transitions, which is what makes them inde
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.data import Composite
@@ -18,6 +18,7 @@ from torchrl.modules import EGreedyModule, MultiAgentMLP, QValueModule
 from torchrl.objectives import DQNLoss, HardUpdate, SoftUpdate, ValueEstimators
 
 from ..envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSERVATION, AGENT_REWARD, AGENT_TERMINATED, GROUP
+from ..envs.schema import param
 
 ACTION_VALUE = (GROUP, "action_value")
 CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
@@ -26,21 +27,21 @@ CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
 @dataclass
 class IQLConfig:
     share_params: bool = False  # one network for all robots (iql_shared) instead of one each
-    depth: int = field(default=2, metadata={"range": (1, 8)})  # hidden layers
-    num_cells: int = field(default=128, metadata={"range": (4, 4096)})  # units per hidden layer
-    lr: float = field(default=1e-3, metadata={"range": (1e-7, 1.0)})  # Adam learning rate
-    gamma: float = field(default=0.95, metadata={"range": (0.0, 1.0)})  # discount per decision epoch
+    depth: int = param(2, ge=1, le=8)  # hidden layers
+    num_cells: int = param(128, ge=4, le=4096)  # units per hidden layer
+    lr: float = param(1e-3, ge=1e-7, le=1.0)  # Adam learning rate
+    gamma: float = param(0.95, ge=0.0, le=1.0)  # discount per decision epoch
     double_dqn: bool = True  # select the next action with the online network
-    target_update: str = field(default="soft", metadata={"choices": ("soft", "hard")})  # soft | hard target updates
-    tau: float = field(default=0.01, metadata={"range": (0.0, 1.0)})  # soft target update rate
-    hard_period: int = field(default=250, metadata={"range": (1, 10**9)})  # updates between hard copies
-    eps_init: float = field(default=1.0, metadata={"range": (0.0, 1.0)})  # initial exploration rate
-    eps_end: float = field(default=0.05, metadata={"range": (0.0, 1.0)})  # final exploration rate
-    eps_frames: int = field(default=20_000, metadata={"range": (1, 10**12)})  # frames to anneal over
-    batch_size: int = field(default=256, metadata={"range": (1, 10**7)})  # transitions per update
-    buffer_size: int = field(default=50_000, metadata={"range": (1, 10**9)})  # replay capacity
-    updates_per_batch: int = field(default=8, metadata={"range": (1, 10**6)})  # updates per collected batch
-    max_grad_norm: float = field(default=10.0, metadata={"range": (0.0, 1e9)})  # gradient clipping
+    target_update: str = param("soft", choices=("soft", "hard"))  # soft | hard target updates
+    tau: float = param(0.01, ge=0.0, le=1.0)  # soft target update rate
+    hard_period: int = param(250, ge=1, le=10**9)  # updates between hard copies
+    eps_init: float = param(1.0, ge=0.0, le=1.0)  # initial exploration rate
+    eps_end: float = param(0.05, ge=0.0, le=1.0)  # final exploration rate
+    eps_frames: int = param(20_000, ge=1, le=10**12)  # frames to anneal over
+    batch_size: int = param(256, ge=1, le=10**7)  # transitions per update
+    buffer_size: int = param(50_000, ge=1, le=10**9)  # replay capacity
+    updates_per_batch: int = param(8, ge=1, le=10**6)  # updates per collected batch
+    max_grad_norm: float = param(10.0, ge=0.0, le=1e9)  # gradient clipping
 
 
 def build_qnet(cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int) -> TensorDictModule:

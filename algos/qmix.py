@@ -8,13 +8,14 @@ it on the team reward (the mean of the robots' rewards) with ``QMixerLoss``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from tensordict.nn import TensorDictModule
 from torchrl.modules import QMixer, VDNMixer
 from torchrl.objectives.multiagent import QMixerLoss
 
 from ..envs.keys import AGENT_ACTION, DONE, STATE, TERMINATED
+from ..envs.schema import param
 from .iql import ACTION_VALUE, CHOSEN_ACTION_VALUE, IQLConfig, ValueLearner
 
 TEAM_VALUE = "chosen_action_value"
@@ -23,8 +24,8 @@ TEAM_REWARD = "reward"
 
 @dataclass
 class MixerConfig(IQLConfig):
-    mixer: str = field(default="qmix", metadata={"choices": ("vdn", "qmix")})  # vdn (sum) | qmix (state-conditioned)
-    mixing_embed_dim: int = field(default=32, metadata={"range": (1, 4096)})  # QMIX mixing network width
+    mixer: str = param("qmix", choices=("vdn", "qmix"))  # vdn (sum) | qmix (state-conditioned)
+    mixing_embed_dim: int = param(32, ge=1, le=4096)  # QMIX mixing network width
 
 
 class Mixer(ValueLearner):

@@ -14,7 +14,6 @@ output folder (or an existing GIF) is never written into unless ``overwrite=true
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import sys
 from dataclasses import dataclass
@@ -34,11 +33,12 @@ from .algos.base import DecisionContext
 from .envs.config import SCENARIO_DIR, ConfigError, FaultConfig, SiteConfig, load_scenario
 from .envs.core import EnvCore
 from .envs.render import write_episode_gif
+from .envs.schema import build, check_value
 from .envs.site import Site
 from .envs.structure import StructureError
-from .evaluation import evaluate, write_results
+from .evaluation import EvalConfig, evaluate, write_results
 from .plots import bar_chart, training_curves
-from .registry import ALGORITHMS, algorithm_config, check_field, make_policy
+from .registry import ALGORITHMS, algorithm_config, make_policy
 from .train import Trainer, TrainConfig, TrainingError, last_checkpoint
 from .transforms import reward_transform
 
@@ -119,12 +119,6 @@ def _site_config(cfg: DictConfig) -> SiteConfig:
     return site
 
 
-def _int(value: Any, key: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise UsageError(f"{key}: must be an integer >= {low}, got {value!r}")
-    return value
-
-
 def _default_output(command: str, cfg: DictConfig) -> Path:
     what = "-".join(cfg.algos) if command == "benchmark" else cfg.algo.name
     tail = f"{cfg.env.name}-{cfg.failures.name}-{what}-seed{cfg.eval.seed}"
@@ -160,8 +154,7 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
         if len(learned) > 1:
             raise UsageError(f"algos: one checkpoint can serve only one learned algorithm, got {', '.join(learned)}")
         make_policy(learned[0], dict(algos)[learned[0]], checkpoint, site)
-    episodes = _int(cfg.eval.episodes, "eval.episodes", 1)
-    seed = _int(cfg.eval.seed, "eval.seed", 0)
+    ev = build(EvalConfig, OmegaConf.to_container(cfg.eval, resolve=True), "eval")
     if command == "train":
         return _train_job(cfg, site, algos[0], job_num)
     output = Path(cfg.output) if cfg.output is not None else _default_output(command, cfg)
@@ -174,17 +167,14 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
             raise UsageError(f"output: {output} exists (pass overwrite=true to replace it)")
         if command != "render" and output.is_dir() and any(output.iterdir()):
             raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true to write into it)")
-    return Job(command, site, algos, episodes, seed, bool(cfg.eval.progress), output, cfg.overwrite, cfg, checkpoint)
+    return Job(command, site, algos, ev.episodes, ev.seed, ev.progress, output, cfg.overwrite, cfg, checkpoint)
 
 
 def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]], job_num: int | None) -> Job:
-    fields = {f.name: f for f in dataclasses.fields(TrainConfig)}
-    values = {"seed": _int(cfg.seed, "seed", 0)}
-    for key, value in OmegaConf.to_container(cfg.train, resolve=True).items():
-        if key not in fields:
-            raise UsageError(f"train.{key}: unknown field (allowed: {', '.join(k for k in fields if k != 'seed')})")
-        values[key] = check_field(value, fields[key], f"train.{key}")
-    train_cfg = TrainConfig(**values)
+    section = OmegaConf.to_container(cfg.train, resolve=True)
+    if "seed" in section:
+        raise UsageError("train.seed: not a train field; the run's seed is the top-level seed=N")
+    train_cfg = build(TrainConfig, {**section, "seed": check_value(TrainConfig, "seed", cfg.seed, "seed")}, "train")
     terms = OmegaConf.to_container(cfg.reward.terms, resolve=True)
     try:
         reward_transform(terms)

@@ -22,6 +22,7 @@ from tqdm import tqdm
 from .algos.base import DecisionContext, Policy
 from .envs.config import SiteConfig
 from .envs.core import EnvCore
+from .envs.schema import param
 from .stats import censored_tct, mean_std_ci
 
 EPISODE_FIELDS = (
@@ -44,6 +45,15 @@ EPISODE_FIELDS = (
     "decisions",
     "decision_ms",
 )
+
+
+@dataclass
+class EvalConfig:
+    """The ``eval:`` section: how many episodes, on which seeds."""
+
+    episodes: int = param(20, ge=1, noun="an integer")  # episodes per method; every method gets the same seeds
+    seed: int = param(0, ge=0, noun="an integer")  # the episode seeds derive from it
+    progress: bool = True  # show a progress bar over episodes
 
 
 def episode_seeds(seed: int, episodes: int) -> list[int]:

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -18,6 +17,7 @@ from .algos.iql import IQL, IQLConfig
 from .algos.qmix import Mixer, MixerConfig
 from .algos.learned import LearnedPolicy
 from .envs.config import ConfigError, SiteConfig
+from .envs.schema import build
 
 
 @dataclass(frozen=True)
@@ -26,7 +26,7 @@ class AlgorithmSpec:
     config: type  # its config dataclass (the fields of configs/algo/<name>.yaml)
     learns: bool = False  # trained by `arl train`; evaluated from a checkpoint
     needs_state: bool = False  # uses global information (centralized)
-    defaults: tuple[tuple[str, Any], ...] = ()  # config values that define this variant
+    defaults: tuple[tuple[str, Any], ...] = ()  # config values that define this variant (only set here)
     learner: type | None = None  # the training-time modules (networks, loss, target) of a learner
 
 
@@ -36,45 +36,29 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {
     "ptq": AlgorithmSpec(PTQPolicy, PTQConfig),
     "planner": AlgorithmSpec(PlannerPolicy, PlannerConfig, needs_state=True),
     "auction": AlgorithmSpec(AuctionPolicy, AuctionConfig),
-    "iql": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, learner=IQL),
+    "iql": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", False),), learner=IQL),
     "iql_shared": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", True),), learner=IQL),
     "vdn": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, defaults=(("mixer", "vdn"),), learner=Mixer),
     "qmix": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, needs_state=True, defaults=(("mixer", "qmix"),), learner=Mixer),
 }
 
 
-def check_field(value: Any, f: dataclasses.Field, key: str) -> Any:
-    """Validate one config value against its dataclass field (type, range, choices)."""
-    kind = str(f.type)
-    if kind == "bool":
-        if not isinstance(value, bool):
-            raise ConfigError(f"{key}: must be true or false, got {value!r}")
-        return value
-    if kind == "str":
-        choices = f.metadata.get("choices")
-        if not isinstance(value, str) or (choices and value not in choices):
-            raise ConfigError(f"{key}: {value!r} not allowed (allowed: {', '.join(choices or ['a string'])})")
-        return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind == "int" and not isinstance(value, int)):
-        raise ConfigError(f"{key}: must be {'an integer' if kind == 'int' else 'a number'}, got {value!r}")
-    low, high = f.metadata.get("range", (0.0, float("inf")))
-    if not low <= value <= high:
-        raise ConfigError(f"{key}: must be in [{low}, {high}], got {value!r}")
-    return float(value) if kind == "float" else value
-
-
 def algorithm_config(name: str, params: Mapping[str, Any], prefix: str = "algo") -> Any:
-    """The validated config dataclass of algorithm ``name`` from a mapping of its fields."""
+    """The validated config dataclass of algorithm ``name`` from a mapping of its fields. The fields
+    that define a registered variant (``iql_shared``'s ``share_params``, ``vdn``'s ``mixer``) are set
+    here and nowhere else; giving another value names the algorithm to choose instead."""
     if name not in ALGORITHMS:
         raise ConfigError(f"{prefix}.name: {name!r} unknown (allowed: {', '.join(ALGORITHMS)})")
     spec = ALGORITHMS[name]
-    fields = {f.name: f for f in dataclasses.fields(spec.config)}
-    values = dict(spec.defaults)
+    fixed = dict(spec.defaults)
     for key, value in params.items():
-        if key not in fields:
-            raise ConfigError(f"{prefix}.{key}: unknown field of {name!r} (allowed: {', '.join(fields) or 'none'})")
-        values[key] = check_field(value, fields[key], f"{prefix}.{key}")
-    return spec.config(**values)
+        if key in fixed and value != fixed[key]:
+            same = [n for n, s in ALGORITHMS.items() if s.config is spec.config and dict(s.defaults).get(key) == value]
+            raise ConfigError(
+                f"{prefix}.{key}: fixed to {fixed[key]!r} by {name!r}"
+                + (f" (for {value!r} choose algo={same[0]})" if same else "")
+            )
+    return build(spec.config, {**params, **fixed}, prefix)
 
 
 def make_policy(

@@ -16,7 +16,7 @@ import dataclasses
 import math
 import random
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -31,6 +31,7 @@ from .algos.iql import IQLConfig
 from .algos.learned import LearnedPolicy
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_REWARD, event_key, reward_term_key
+from .envs.schema import param
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
 from .registry import ALGORITHMS
@@ -46,14 +47,14 @@ class TrainingError(RuntimeError):
 
 @dataclass
 class TrainConfig:
-    n_envs: int = field(default=8, metadata={"range": (1, 4096)})  # sites stepped together
-    steps_per_env: int = field(default=32, metadata={"range": (1, 10**6)})  # decision epochs per site per iteration
-    iterations: int = field(default=100, metadata={"range": (1, 10**9)})  # collection + update rounds
-    eval_every: int = field(default=25, metadata={"range": (1, 10**9)})  # iterations between evaluations
-    eval_episodes: int = field(default=5, metadata={"range": (1, 10**6)})  # episodes per evaluation
-    eval_seed: int = field(default=10_000, metadata={"range": (0, 2**31)})  # harness seed (disjoint from training)
-    checkpoint_every: int = field(default=25, metadata={"range": (1, 10**9)})  # iterations between checkpoints
-    seed: int = field(default=0, metadata={"range": (0, 2**31)})  # seeds networks, exploration and training episodes
+    n_envs: int = param(8, ge=1, le=4096)  # sites stepped together
+    steps_per_env: int = param(32, ge=1, le=10**6)  # decision epochs per site per iteration
+    iterations: int = param(100, ge=1, le=10**9)  # collection + update rounds
+    eval_every: int = param(25, ge=1, le=10**9)  # iterations between evaluations
+    eval_episodes: int = param(5, ge=1, le=10**6)  # episodes per evaluation
+    eval_seed: int = param(10_000, ge=0, le=2**31)  # harness seed (disjoint from training)
+    checkpoint_every: int = param(25, ge=1, le=10**9)  # iterations between checkpoints
+    seed: int = param(0, ge=0, le=2**31)  # seeds networks, exploration and training episodes
     progress: bool = True  # progress bar
 
 

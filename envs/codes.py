@@ -77,4 +77,17 @@ WORKING = _lookup(Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING, Status.TO
 IDLING = _lookup(Status.IDLE, Status.WAITING)
 PHASE = np.stack([WORKING, IDLING, DOWN], axis=1).astype(float)  # (N_STATUS, 3): which clock runs
 UP = (~DOWN).astype(float)  # 1.0 where a robot draws idle power
-EVENT_NAMES = ("tasks_completed", "elapsed", "progress", "team_progress", "energy", "conflicts")
+
+
+class Event:
+    """Names of the per-robot event signals a step reports (rewards are computed from them)."""
+
+    TASKS_COMPLETED = "tasks_completed"  # tasks the robot completed in the step
+    ELAPSED = "elapsed"  # simulated seconds the step took
+    PROGRESS = "progress"  # share of the structure the robot completed in the step
+    TEAM_PROGRESS = "team_progress"  # share of the structure the team completed in the step
+    ENERGY = "energy"  # joules the robot used in the step
+    CONFLICTS = "conflicts"  # times the robot lost a task it accepted to another robot
+
+
+EVENT_NAMES = (Event.TASKS_COMPLETED, Event.ELAPSED, Event.PROGRESS, Event.TEAM_PROGRESS, Event.ENERGY, Event.CONFLICTS)

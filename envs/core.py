@@ -1,4 +1,5 @@
-"""B sites plus their observation builder and reward: the engine behind both env APIs.
+"""B sites plus their observation builder: the engine behind both env APIs (rewards are computed
+outside, from the event signals, by ``arl.envs.rewards``).
 
 :class:`BatchCore` runs B sites of one scenario on a shared :class:`~arl.envs.store.SiteStore`,
 so a step of all of them is one lock-step physics pass and one vectorized observation pass (the
@@ -16,7 +17,6 @@ import numpy as np
 from .codes import EVENT_NAMES
 from .config import SiteConfig
 from .observation import ObservationBuilder
-from .rewards import hierarchical_reward
 from .site import Site, step_sites
 from .store import SiteStore
 from .structure import Structure, load_structure
@@ -31,7 +31,6 @@ class Transition:
     action_mask: np.ndarray  # (n, n_actions) bool
     state: np.ndarray  # (state_size,) float32
     events: dict[str, np.ndarray]  # name -> (n,) float32
-    reward: np.ndarray  # (n,) float32
     terminated: bool | np.ndarray  # (R,) bool when batched
     truncated: bool | np.ndarray
 
@@ -42,14 +41,13 @@ class Transition:
             action_mask=self.action_mask[i],
             state=self.state[i],
             events={k: v[i] for k, v in self.events.items()},
-            reward=self.reward[i],
             terminated=bool(self.terminated[i]),
             truncated=bool(self.truncated[i]),
         )
 
 
 class BatchCore:
-    """B sites of one scenario on one store, turned into observations, masks and rewards."""
+    """B sites of one scenario on one store, turned into observations and masks."""
 
     def __init__(self, cfg: SiteConfig, structure: Structure | None = None, n_sites: int = 1) -> None:
         self.cfg = cfg
@@ -65,7 +63,6 @@ class BatchCore:
             action_mask=self.store.mask[rows],
             state=self.obs.state(rows),
             events={k: v.astype(np.float32) for k, v in stacked.items()},
-            reward=np.asarray(hierarchical_reward(stacked, self.cfg.reward), dtype=np.float32),
             terminated=np.array([s.terminated for s in sites]),
             truncated=np.array([s.truncated for s in sites]),
         )
@@ -85,7 +82,7 @@ class BatchCore:
 
 
 class EnvCore:
-    """Runs one :class:`Site` and turns its state into observations, masks and rewards."""
+    """Runs one :class:`Site` and turns its state into observations and masks."""
 
     def __init__(self, cfg: SiteConfig, structure: Structure | None = None) -> None:
         self.cfg = cfg

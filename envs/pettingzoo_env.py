@@ -19,11 +19,13 @@ from .config import SiteConfig, load_scenario
 from .core import EnvCore, Transition
 from .keys import ACTION_MASK, OBSERVATION
 from .render import render_site
+from .rewards import DEFAULT_REWARD, reward_config, reward_terms, total_reward
 
 
 class ConstructionEnv(ParallelEnv):
     """PettingZoo parallel env of one site. ``config`` is a scenario name, YAML path, mapping or
-    :class:`SiteConfig`; ``overrides`` go to :func:`load_scenario`."""
+    :class:`SiteConfig`; ``reward`` a shipped reward name, a reward YAML or a terms mapping (the
+    same terms the TorchRL reward transforms compute); ``overrides`` go to :func:`load_scenario`."""
 
     metadata = {"name": "arl_construction_v0", "render_modes": ["rgb_array"], "render_fps": 4}
 
@@ -31,12 +33,14 @@ class ConstructionEnv(ParallelEnv):
         self,
         config: str | Path | Mapping[str, Any] | SiteConfig = "site10x100",
         render_mode: str | None = None,
+        reward: str | Path | Mapping[str, Any] = DEFAULT_REWARD,
         **overrides: Any,
     ) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode: {render_mode!r} not supported (allowed: None, 'rgb_array')")
         self.cfg = load_scenario(config, **overrides)
         self.core = EnvCore(self.cfg)
+        self.reward_terms = reward_terms(reward_config(reward))
         self.render_mode = render_mode
         self.possible_agents = [f"robot_{i}" for i in range(self.cfg.n_robots)]
         self.agents: list[str] = []
@@ -94,7 +98,8 @@ class ConstructionEnv(ParallelEnv):
         tr = self.core.step(vector)
         self._last = tr
         obs, infos = self._split(tr)
-        rewards = {a: float(tr.reward[i]) for i, a in enumerate(self.possible_agents)}
+        reward = total_reward(self.reward_terms, tr.events)
+        rewards = {a: float(reward[i]) for i, a in enumerate(self.possible_agents)}
         terms = {a: tr.terminated for a in self.possible_agents}
         truncs = {a: tr.truncated and not tr.terminated for a in self.possible_agents}
         if tr.terminated or tr.truncated:

@@ -20,6 +20,7 @@ from torchrl.data import Binary, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from .config import SiteConfig, load_scenario
+from .rewards import DEFAULT_REWARD, reward_config
 from .core import BatchCore, Transition
 from .keys import (
     ACTION,
@@ -122,8 +123,8 @@ class ConstructionTorchEnv(EnvBase):
             TERMINATED: per_agent(term),
             TRUNCATED: per_agent(trunc),
         }
-        if with_reward:
-            group[REWARD] = torch.from_numpy(squeeze(tr.reward)).unsqueeze(-1)
+        if with_reward:  # the env's own reward is zero: reward transforms add the terms (arl.transforms)
+            group[REWARD] = torch.zeros((*agent_shape, 1))
         return TensorDict(
             {
                 GROUP: TensorDict(group, batch_size=agent_shape),
@@ -147,13 +148,12 @@ class ConstructionTorchEnv(EnvBase):
             action_mask=last.action_mask.copy(),
             state=last.state.copy(),
             events={k: np.zeros_like(v) for k, v in last.events.items()},
-            reward=np.zeros_like(last.reward),
             terminated=last.terminated.copy(),
             truncated=last.truncated.copy(),
         )
         if tr is None:
             return out
-        for name in ("observation", "action_mask", "state", "reward", "terminated", "truncated"):
+        for name in ("observation", "action_mask", "state", "terminated", "truncated"):
             getattr(out, name)[rows] = getattr(tr, name)
         for k, v in tr.events.items():
             out.events[k][rows] = v
@@ -205,11 +205,21 @@ def make_env(
     name_or_config: str | Path | Mapping[str, Any] | SiteConfig = "site10x100",
     batch_size: Sequence[int] | torch.Size = (),
     device: Any = "cpu",
+    reward: str | Path | Mapping[str, Any] | None = DEFAULT_REWARD,
+    team: bool = False,
     **overrides: Any,
-) -> ConstructionTorchEnv:
-    """The TorchRL multi-agent env of a scenario (name, YAML path, mapping or config).
+) -> EnvBase:
+    """The TorchRL multi-agent env of a scenario (name, YAML path, mapping or config), with the
+    reward terms of ``reward`` (a shipped reward name such as ``"hierarchical"``, a reward YAML or a
+    terms mapping; ``None``: the bare env, whose reward is zero) and, with ``team``, the root team
+    reward.
 
     ``overrides`` are scenario fields, nested sections as mappings, e.g.
     ``make_env("site_small", batch_size=(4,), faults={"downtime_fraction": 0.2})``.
     """
-    return ConstructionTorchEnv(load_scenario(name_or_config, **overrides), batch_size=batch_size, device=device)
+    env = ConstructionTorchEnv(load_scenario(name_or_config, **overrides), batch_size=batch_size, device=device)
+    if reward is None:
+        return env
+    from ..transforms import with_reward  # the reward transforms live with the experiment code
+
+    return with_reward(env, reward_config(reward), team=team)

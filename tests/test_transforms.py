@@ -6,23 +6,24 @@ import yaml
 from torchrl.envs.utils import check_env_specs
 
 import arl
+from arl.envs import rewards
 from arl.envs.config import ConfigError
 from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_REWARD, event_key, reward_term_key
-from arl.transforms import CollaborationReward, EnergyPenalty, TaskCompletionReward, TimeEfficiencyReward, with_reward
+from arl.transforms import RewardTerm, with_reward
 
 REWARD_DIR = Path(__file__).resolve().parent.parent / "configs" / "reward"
 PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
 
 
 def rollout(terms, steps=25, batch_size=()):
-    env = with_reward(arl.make_env("site_small", batch_size=batch_size), terms)
+    env = with_reward(arl.make_env("site_small", batch_size=batch_size, reward=None), terms)
     env.set_seed(0)
     return env, env.rollout(steps)
 
 
 @pytest.mark.parametrize("batch_size", [(), (3,)])
 def test_check_env_specs_on_transformed_env(batch_size):
-    env = with_reward(arl.make_env("site_small", batch_size=batch_size), {**PAPER, "energy": {"mu": 1e-4}})
+    env = with_reward(arl.make_env("site_small", batch_size=batch_size, reward=None), {**PAPER, "energy": {"mu": 1e-4}})
     env.set_seed(0)
     check_env_specs(env)
 
@@ -55,14 +56,18 @@ def first_legal(td):
     return td
 
 
-def test_paper_weights_reproduce_the_env_reward():
-    raw = arl.make_env("site_small")
-    raw.set_seed(0)
-    shaped = with_reward(arl.make_env("site_small"), PAPER)
-    shaped.set_seed(0)
-    a = raw.rollout(40, policy=first_legal)
-    b = shaped.rollout(40, policy=first_legal)
-    assert torch.allclose(a["next", *AGENT_REWARD], b["next", *AGENT_REWARD], atol=1e-6)
+def test_make_env_reward_is_the_named_config():
+    bare = arl.make_env("site_small", reward=None)
+    bare.set_seed(0)
+    raw = bare.rollout(40, policy=first_legal)
+    assert raw["next", *AGENT_REWARD].abs().sum() == 0  # the simulator itself computes no reward
+    shipped = arl.make_env("site_small")  # default: reward="hierarchical"
+    shipped.set_seed(0)
+    explicit = with_reward(arl.make_env("site_small", reward=None), PAPER)
+    explicit.set_seed(0)
+    a = shipped.rollout(40, policy=first_legal)
+    b = explicit.rollout(40, policy=first_legal)
+    assert torch.equal(a["next", *AGENT_REWARD], b["next", *AGENT_REWARD])
     assert b["next", *AGENT_REWARD].abs().sum() > 0
 
 
@@ -77,17 +82,17 @@ def test_every_reward_config_builds(path):
 
 def test_bad_terms():
     with pytest.raises(ConfigError, match=r"reward.terms.luck: unknown reward term \(allowed: task_completion"):
-        with_reward(arl.make_env("site_small"), {"luck": {}})
+        with_reward(arl.make_env("site_small", reward=None), {"luck": {}})
     with pytest.raises(ConfigError, match="reward.terms.collaboration: bad parameters"):
-        with_reward(arl.make_env("site_small"), {"collaboration": {"lambda": 1}})
+        with_reward(arl.make_env("site_small", reward=None), {"collaboration": {"lambda": 1}})
     with pytest.raises(ConfigError, match="credit"):
-        CollaborationReward(credit="everyone")
-    assert repr(TaskCompletionReward(2.0)) == "TaskCompletionReward(task_completion: tasks_completed x 2.0)"
-    assert TimeEfficiencyReward().weight == 0.01 and EnergyPenalty().weight == 1e-4
+        arl.make_env("site_small", reward={"collaboration": {"credit": "everyone"}})
+    assert repr(RewardTerm(rewards.task_completion(2.0))) == "RewardTerm(task_completion: tasks_completed x 2.0)"
+    assert RewardTerm(rewards.time_efficiency()).weight == -0.01 and RewardTerm(rewards.energy_penalty()).weight == -1e-4
 
 
 def test_team_reward_is_the_mean_over_robots():
-    env = with_reward(arl.make_env("site_small", batch_size=(2,)), PAPER, team=True)
+    env = with_reward(arl.make_env("site_small", batch_size=(2,), reward=None), PAPER, team=True)
     env.set_seed(0)
     check_env_specs(env)
     td = env.rollout(10)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from ...envs.schema import param
 from ..base import BatteryRuleConfig, DecisionContext, Policy, default_actions, slot_of, takes_tasks
 
 _UNREACHABLE = 1e9
@@ -24,7 +25,7 @@ _UNREACHABLE = 1e9
 
 @dataclass
 class PlannerConfig(BatteryRuleConfig):
-    replan_interval: float = 0.0  # shortest simulated time between two replannings (s)
+    replan_interval: float = param(0.0, ge=0.0, le=float("inf"))  # shortest simulated time between two replannings (s)
 
 
 class PlannerPolicy(Policy):
