@@ -95,10 +95,15 @@ def _group_options(group: str) -> list[str]:
 
 
 def _algo_params(cfg: DictConfig, name: str) -> dict[str, Any]:
+    """The fields of algorithm ``name``: the composed ``algo`` section when it is the selected one
+    (with its overrides), else its shipped YAML composed with its defaults."""
     if name == cfg.algo.name:
-        params = OmegaConf.to_container(cfg.algo, resolve=True)
+        algo = cfg.algo
+    elif GlobalHydra.instance().is_initialized():  # inside a running Hydra app (its own config search path)
+        algo = compose(config_name="config", overrides=[f"algo={name}"]).algo
     else:
-        params = OmegaConf.to_container(OmegaConf.load(CONFIG_DIR / "algo" / f"{name}.yaml"), resolve=True)
+        algo = _compose([f"algo={name}"]).algo
+    params = OmegaConf.to_container(algo, resolve=True)
     params.pop("name")
     return params
 

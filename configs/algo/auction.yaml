@@ -1,3 +1,5 @@
 # auction baseline (algos/baselines/auction.py)
+defaults:
+  - /baseline/battery_rule@_here_  # the shared battery rule (configs/baseline/battery_rule.yaml)
+  - _self_
 name: auction
-recharge_below: 0.2  # go recharge below this battery share

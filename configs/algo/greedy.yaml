@@ -1,3 +1,5 @@
 # greedy baseline (algos/baselines/greedy.py)
+defaults:
+  - /baseline/battery_rule@_here_  # the shared battery rule (configs/baseline/battery_rule.yaml)
+  - _self_
 name: greedy
-recharge_below: 0.2  # go recharge below this battery share

@@ -1,0 +1,3 @@
+# The battery rule every rule-based baseline shares (BatteryRuleConfig in algos/base.py); each
+# configs/algo/<baseline>.yaml lists this file in its defaults.
+recharge_below: 0.2  # go recharge below this battery share
