@@ -38,8 +38,8 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {
     "auction": AlgorithmSpec(AuctionPolicy, AuctionConfig),
     "iql": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", False),), learner=IQL),
     "iql_shared": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", True),), learner=IQL),
-    "vdn": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, defaults=(("mixer", "vdn"),), learner=Mixer),
-    "qmix": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, needs_state=True, defaults=(("mixer", "qmix"),), learner=Mixer),
+    "vdn": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, defaults=(("share_params", False), ("mixer", "vdn")), learner=Mixer),
+    "qmix": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, needs_state=True, defaults=(("share_params", False), ("mixer", "qmix")), learner=Mixer),
 }
 
 

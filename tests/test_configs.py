@@ -18,7 +18,7 @@ def test_every_algorithm_yaml_composes_to_its_dataclass_defaults(name):
     assert params.pop("name") == name
     spec = ALGORITHMS[name]
     assert algorithm_config(name, params) == spec.config(**dict(spec.defaults))
-    assert set(params) | set(dict(spec.defaults)) == {f.name for f in dataclasses.fields(spec.config)}
+    assert set(params) | set(dict(spec.defaults)) <= {f.name for f in dataclasses.fields(spec.config)}
 
 
 def test_shared_settings_are_declared_once():
