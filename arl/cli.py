@@ -31,7 +31,8 @@ from omegaconf.errors import OmegaConfBaseException
 from torchrl.record.loggers import CSVLogger
 
 from .algos.base import DecisionContext
-from .envs.config import SCENARIO_DIR, ConfigError, FaultConfig, SiteConfig, load_scenario
+from .configs import CONFIG_ROOT
+from .envs.config import ConfigError, FaultConfig, SiteConfig, load_scenario
 from .envs.core import EnvCore
 from .envs.render import write_episode_gif
 from .envs.site import Site
@@ -42,7 +43,6 @@ from .registry import ALGORITHMS, algorithm_config, check_field, make_policy
 from .train import Trainer, TrainConfig, TrainingError, last_checkpoint
 from .transforms import reward_transform
 
-CONFIG_DIR = SCENARIO_DIR.parent
 COMMANDS = ("train", "evaluate", "benchmark", "render")
 GROUPS = ("env", "algo", "failures", "structure", "reward")
 
@@ -91,14 +91,14 @@ class Job:
 
 
 def _group_options(group: str) -> list[str]:
-    return sorted(p.stem for p in (CONFIG_DIR / group).glob("*.yaml"))
+    return sorted(p.stem for p in (CONFIG_ROOT / group).glob("*.yaml"))
 
 
 def _algo_params(cfg: DictConfig, name: str) -> dict[str, Any]:
     if name == cfg.algo.name:
         params = OmegaConf.to_container(cfg.algo, resolve=True)
     else:
-        params = OmegaConf.to_container(OmegaConf.load(CONFIG_DIR / "algo" / f"{name}.yaml"), resolve=True)
+        params = OmegaConf.to_container(OmegaConf.load(CONFIG_ROOT / "algo" / f"{name}.yaml"), resolve=True)
     params.pop("name")
     return params
 
@@ -315,7 +315,7 @@ def _check_group_choice(overrides: list[str]) -> None:
 
 def _compose(overrides: list[str]) -> DictConfig:
     GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
+    with initialize_config_dir(config_dir=str(CONFIG_ROOT), version_base=None):
         try:
             return compose(config_name="config", overrides=overrides)
         except (HydraException, OmegaConfBaseException) as exc:
@@ -334,7 +334,7 @@ def validate_command_line(command: str, overrides: list[str], multirun: bool) ->
 def _hydra_entry(command: str) -> None:
     import hydra
 
-    @hydra.main(version_base=None, config_path=str(CONFIG_DIR), config_name="config")
+    @hydra.main(version_base=None, config_path=str(CONFIG_ROOT), config_name="config")
     def task(cfg: DictConfig) -> None:
         hc = HydraConfig.get()
         num = hc.job.num if hc.mode.name == "MULTIRUN" else None

@@ -14,7 +14,9 @@ from typing import Any, Mapping
 
 import yaml
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "configs" / "env"
+from ..configs import CONFIG_ROOT
+
+SCENARIO_DIR = CONFIG_ROOT / "env"
 
 
 class ConfigError(ValueError):

@@ -14,7 +14,9 @@ from typing import Any, Callable
 import numpy as np
 import yaml
 
-STRUCTURE_DIR = Path(__file__).resolve().parent.parent / "configs" / "structure"
+from ..configs import CONFIG_ROOT
+
+STRUCTURE_DIR = CONFIG_ROOT / "structure"
 BLOCK_CHAR = "#"
 EMPTY_CHAR = "."
 
