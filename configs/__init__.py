@@ -1,8 +1,9 @@
-"""Shipped configuration: scenarios, structures, algorithms, rewards, faults (installed as ``arl.configs``)."""
+"""Shipped configuration: the Hydra config groups, scenarios and structures (installed as ``arl.configs``).
+
+``CONFIG_ROOT`` is the one place code finds them: this package's own folder, the same in a
+checkout, an editable install and an installed wheel.
+"""
 
 from pathlib import Path
 
-
-def config_dir() -> Path:
-    """The folder of the shipped YAML configs: this package's own folder, wherever it is installed."""
-    return Path(__file__).resolve().parent
+CONFIG_ROOT = Path(__file__).resolve().parent

@@ -14,11 +14,12 @@ from typing import Any, Mapping
 
 import yaml
 
+from ..configs import CONFIG_ROOT
 from .schema import ConfigError, apply, build, param, section, validate
 
 __all__ = ["ConfigError", "SiteConfig", "config_to_dict", "load_scenario", "scenario_names", "validate"]
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "configs" / "env"
+SCENARIO_DIR = CONFIG_ROOT / "env"
 
 
 @dataclass

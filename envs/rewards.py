@@ -18,6 +18,7 @@ from typing import Any, Callable, Mapping
 
 import yaml
 
+from ..configs import CONFIG_ROOT
 from .codes import Event
 from .schema import ConfigError
 
@@ -93,11 +94,9 @@ def reward_config(name_or_terms: str | Path | Mapping[str, Any]) -> dict[str, An
     file, or a terms mapping given directly."""
     if isinstance(name_or_terms, Mapping):
         return dict(name_or_terms)
-    from ..configs import config_dir
-
     path = Path(name_or_terms)
     if path.suffix not in (".yaml", ".yml"):
-        folder = config_dir() / "reward"
+        folder = CONFIG_ROOT / "reward"
         path = folder / f"{name_or_terms}.yaml"
         if not path.is_file():
             allowed = ", ".join(sorted(p.stem for p in folder.glob("*.yaml")))

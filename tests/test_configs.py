@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from arl.cli import _compose
-from arl.configs import config_dir
+from arl.configs import CONFIG_ROOT
 from arl.registry import ALGORITHMS, algorithm_config
 from omegaconf import OmegaConf
 
@@ -23,10 +23,10 @@ def test_every_algorithm_yaml_composes_to_its_dataclass_defaults(name):
 
 def test_shared_settings_are_declared_once():
     shared = {
-        "learner/dqn.yaml": yaml.safe_load((config_dir() / "learner" / "dqn.yaml").read_text()),
-        "baseline/battery_rule.yaml": yaml.safe_load((config_dir() / "baseline" / "battery_rule.yaml").read_text()),
+        "learner/dqn.yaml": yaml.safe_load((CONFIG_ROOT / "learner" / "dqn.yaml").read_text()),
+        "baseline/battery_rule.yaml": yaml.safe_load((CONFIG_ROOT / "baseline" / "battery_rule.yaml").read_text()),
     }
-    for path in sorted((config_dir() / "algo").glob("*.yaml")):
+    for path in sorted((CONFIG_ROOT / "algo").glob("*.yaml")):
         own = yaml.safe_load(path.read_text())
         for source, fields in shared.items():
             assert not set(own) & set(fields), f"{path.name} repeats fields of {source}"
