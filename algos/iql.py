@@ -11,14 +11,21 @@ of each robot depends only on its own transitions, which is what makes them inde
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
+import numpy as np
+import torch
+from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
-from torchrl.data import Composite
+from torch import nn
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.modules import EGreedyModule, MultiAgentMLP, QValueModule
-from torchrl.objectives import DQNLoss, HardUpdate, SoftUpdate, ValueEstimators
+from torchrl.objectives import DQNLoss, HardUpdate, LossModule, SoftUpdate, ValueEstimators
 
 from ..envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSERVATION, AGENT_REWARD, AGENT_TERMINATED, GROUP
-from ..envs.schema import param
+from ..envs.schema import ConfigError, param
+from .learner import EnvDims, Learner, TrainingError
 
 ACTION_VALUE = (GROUP, "action_value")
 CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
@@ -58,20 +65,14 @@ def build_qnet(cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int) -> Ten
     return TensorDictModule(net, in_keys=[AGENT_OBSERVATION], out_keys=[ACTION_VALUE])
 
 
-class ValueLearner:
-    """Q-networks, masked greedy and exploring policies, loss and target updater for one env.
+class ValueLearner(Learner):
+    """Q-networks, masked greedy and exploring policies, replay buffer, loss, optimizer and target
+    updater: the machinery IQL, VDN and QMIX share. The hook surface is :meth:`make_loss`."""
 
-    The hook surface is :meth:`make_loss`; everything else is shared by IQL, VDN and QMIX.
-    """
-
-    learns = True
-    needs_state = False
-    team_reward = False  # the loss reads a root (team) reward instead of per-robot rewards
-
-    def __init__(self, cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int, action_spec: Composite, state_size: int) -> None:
-        """``action_spec`` is the env's unbatched full action spec (group ``agents``)."""
+    def __init__(self, cfg: IQLConfig, dims: EnvDims) -> None:
         self.cfg = cfg
-        self.qnet = build_qnet(cfg, n_agents, n_obs, n_actions)
+        self.qnet = build_qnet(cfg, dims.n_agents, dims.n_obs, dims.n_actions)
+        action_spec = dims.action_spec
         self.policy = TensorDictSequential(
             self.qnet,
             QValueModule(
@@ -90,15 +91,87 @@ class ValueLearner:
             action_mask_key=AGENT_ACTION_MASK,
         )
         self.explore = TensorDictSequential(self.policy, self.exploration)
-        self.loss = self.make_loss(action_spec[AGENT_ACTION], n_agents, state_size)
+        self.loss = self.make_loss(action_spec[AGENT_ACTION], dims.n_agents, dims.state_size)
         self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
         if cfg.target_update == "soft":
             self.target = SoftUpdate(self.loss, tau=cfg.tau)
         else:
             self.target = HardUpdate(self.loss, value_network_update_interval=cfg.hard_period)
+        self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
+        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(cfg.buffer_size), batch_size=cfg.batch_size)
+        self._updates = 0
 
-    def make_loss(self, action_spec, n_agents: int, state_size: int):
+    def make_loss(self, action_spec, n_agents: int, state_size: int) -> LossModule:
         raise NotImplementedError
+
+    # ------------------------------------------------------------------ Learner
+    @property
+    def collect_policy(self) -> TensorDictSequential:
+        return self.explore
+
+    def observe(self, frames: TensorDictBase) -> None:
+        self.buffer.extend(frames)
+        self.exploration.step(frames.numel())
+
+    def update(self) -> dict[str, float]:
+        """``updates_per_batch`` TD updates on replayed batches, each followed by a target update."""
+        losses = []
+        params = list(self.loss.parameters())
+        for _ in range(self.cfg.updates_per_batch):
+            loss = self.loss(self.buffer.sample())["loss"]
+            if not torch.isfinite(loss):
+                raise TrainingError(f"non-finite loss {loss.item()} at update {self._updates} (key 'loss')")
+            self.optimizer.zero_grad()
+            loss.backward()
+            norm = torch.nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm)
+            if not torch.isfinite(norm):
+                raise TrainingError(f"non-finite gradient norm at update {self._updates} (key 'grad_norm')")
+            self.optimizer.step()
+            self.target.step()
+            self._updates += 1
+            losses.append(loss.item())
+        return {"train/loss": float(np.mean(losses)), "train/grad_norm": float(norm)}
+
+    @property
+    def updates(self) -> int:
+        return self._updates
+
+    def progress(self) -> dict[str, float]:
+        return {"train/epsilon": float(self.exploration.eps)}
+
+    def actor(self) -> nn.Module:
+        return self.qnet.module
+
+    def actor_state(self) -> dict[str, Any]:
+        return self.qnet.state_dict()
+
+    @classmethod
+    def load_actor(cls, cfg: IQLConfig, trained: EnvDims, env: EnvDims, state: dict[str, Any], path: Path) -> nn.Module:
+        """Independent networks need the team size they were trained with; a shared one runs on any."""
+        if not cfg.share_params and trained.n_agents != env.n_agents:
+            raise ConfigError(
+                f"checkpoint: {path} holds {trained.n_agents} independent networks, this env has {env.n_agents} robots "
+                "(independent networks need the same team size; shared ones run on any)"
+            )
+        qnet = build_qnet(cfg, env.n_agents, env.n_obs, env.n_actions)
+        qnet.load_state_dict(state)
+        return qnet.module
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "loss": self.loss.state_dict(),
+            "exploration": self.exploration.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "buffer": self.buffer.state_dict(),
+            "updates": self._updates,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.loss.load_state_dict(state["loss"])
+        self.exploration.load_state_dict(state["exploration"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.buffer.load_state_dict(state["buffer"])
+        self._updates = state["updates"]
 
 
 class IQL(ValueLearner):

@@ -1,7 +1,8 @@
-"""A trained Q-network as an allocation :class:`~arl.algos.base.Policy` for the shared harness.
+"""A trained acting network as an allocation :class:`~arl.algos.base.Policy` for the shared harness.
 
-It acts greedily on the robots' own observations, with illegal actions masked out -- exactly what
-each robot would run on board. It uses nothing but ``ctx.observation`` and ``ctx.action_mask``.
+It acts greedily on the robots' own observations (the highest action score of any learner's
+:meth:`~arl.algos.learner.Learner.actor`), with illegal actions masked out -- exactly what each robot
+would run on board. It uses nothing but ``ctx.observation`` and ``ctx.action_mask``.
 """
 
 from __future__ import annotations
@@ -10,40 +11,33 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tensordict.nn import TensorDictModule
+from torch import nn
 
 from ..envs.config import ConfigError
 from .base import DecisionContext, Policy
-from .iql import build_qnet
+from .learner import EnvDims, Learner
 
 
 class LearnedPolicy(Policy):
     learns = True
 
-    def __init__(self, qnet: TensorDictModule) -> None:
-        self.net = qnet.module
+    def __init__(self, actor: nn.Module) -> None:
+        self.net = actor
 
     @classmethod
-    def from_checkpoint(cls, path: str | Path, config_cls: type, n_agents: int, n_obs: int, n_actions: int) -> "LearnedPolicy":
-        """Rebuild the networks a checkpoint was trained with; check they fit this env."""
+    def from_checkpoint(cls, path: str | Path, learner: type[Learner], config_cls: type, env: EnvDims) -> "LearnedPolicy":
+        """Rebuild the acting network a checkpoint of ``learner`` holds; check it fits the env."""
         from ..train import read_checkpoint
 
         blob = read_checkpoint(path)
         meta = blob["meta"]
-        cfg = config_cls(**meta["algo_cfg"])
-        if meta["n_obs"] != n_obs or meta["n_actions"] != n_actions:
+        if meta["n_obs"] != env.n_obs or meta["n_actions"] != env.n_actions:
             raise ConfigError(
                 f"checkpoint: {path} was trained with {meta['n_obs']} observations and {meta['n_actions']} actions, "
-                f"this env has {n_obs} and {n_actions} (use the same obs and decision settings)"
+                f"this env has {env.n_obs} and {env.n_actions} (use the same obs and decision settings)"
             )
-        if not cfg.share_params and meta["n_agents"] != n_agents:
-            raise ConfigError(
-                f"checkpoint: {path} holds {meta['n_agents']} independent networks, this env has {n_agents} robots "
-                "(independent networks need the same team size; shared ones run on any)"
-            )
-        qnet = build_qnet(cfg, meta["n_agents"] if not cfg.share_params else n_agents, n_obs, n_actions)
-        qnet.load_state_dict(blob["policy"])
-        return cls(qnet)
+        trained = EnvDims(meta["n_agents"], meta["n_obs"], meta["n_actions"], meta.get("state_size", env.state_size))
+        return cls(learner.load_actor(config_cls(**meta["algo_cfg"]), trained, env, blob["policy"], Path(path)))
 
     @torch.no_grad()
     def act(self, ctx: DecisionContext) -> np.ndarray:

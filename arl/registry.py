@@ -16,6 +16,7 @@ from .algos.baselines.random import RandomConfig, RandomPolicy
 from .algos.iql import IQL, IQLConfig
 from .algos.qmix import Mixer, MixerConfig
 from .algos.learned import LearnedPolicy
+from .algos.learner import EnvDims, Learner
 from .envs.config import ConfigError, SiteConfig
 from .envs.schema import build
 
@@ -27,7 +28,7 @@ class AlgorithmSpec:
     learns: bool = False  # trained by `arl train`; evaluated from a checkpoint
     needs_state: bool = False  # uses global information (centralized)
     defaults: tuple[tuple[str, Any], ...] = ()  # config values that define this variant (only set here)
-    learner: type | None = None  # the training-time modules (networks, loss, target) of a learner
+    learner: type[Learner] | None = None  # what `arl train` trains (algos/learner.py); None for rule-based methods
 
 
 ALGORITHMS: dict[str, AlgorithmSpec] = {
@@ -77,4 +78,5 @@ def make_policy(
     from .envs.core import EnvCore
 
     core = EnvCore(site)
-    return LearnedPolicy.from_checkpoint(checkpoint, spec.config, core.site.n, core.obs.size, core.site.actions.n)
+    dims = EnvDims(core.site.n, core.obs.size, core.site.actions.n, core.obs.state_size)
+    return LearnedPolicy.from_checkpoint(checkpoint, spec.learner, spec.config, dims)

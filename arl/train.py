@@ -23,12 +23,12 @@ from typing import Any, Mapping
 import numpy as np
 import torch
 from torchrl.collectors import Collector
-from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.record.loggers import CSVLogger
 from tqdm import tqdm
 
-from .algos.iql import IQLConfig
 from .algos.learned import LearnedPolicy
+from .algos.learner import EnvDims, Learner, TrainingError
+from .envs.codes import Event
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_REWARD, event_key, reward_term_key
 from .envs.schema import param
@@ -39,10 +39,6 @@ from .transforms import with_reward
 
 CHECKPOINT_VERSION = 1
 TRAIN_SEED_OFFSET = 1_000_003  # training episode seeds come from (seed + offset, env, episode)
-
-
-class TrainingError(RuntimeError):
-    """Training cannot go on (non-finite loss or gradient, bad checkpoint)."""
 
 
 @dataclass
@@ -76,7 +72,7 @@ class Trainer:
         self,
         site: SiteConfig,
         algo_name: str,
-        algo_cfg: IQLConfig,
+        algo_cfg: Any,
         reward_terms: Mapping[str, Mapping[str, Any]],
         train_cfg: TrainConfig,
         run_dir: Path,
@@ -90,11 +86,10 @@ class Trainer:
         learner = ALGORITHMS[algo_name].learner
         self.env = with_reward(ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,)), self.reward_terms, team=learner.team_reward)
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
-        base = self.env.base_env
-        core = base.core
-        self.algo = learner(algo_cfg, base.n_agents, core.obs.size, core.sites[0].actions.n, self.env.full_action_spec_unbatched, core.obs.state_size)
-        self.optimizer = torch.optim.Adam(self.algo.loss.parameters(), lr=algo_cfg.lr)
-        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(algo_cfg.buffer_size), batch_size=algo_cfg.batch_size)
+        core = self.env.base_env.core
+        self.dims = EnvDims(self.env.base_env.n_agents, core.obs.size,
+                            core.sites[0].actions.n, core.obs.state_size, self.env.full_action_spec_unbatched)
+        self.algo: Learner = learner(algo_cfg, self.dims)
         self.state = RunState()
         self._resume: dict | None = None
         self.loggers = loggers if loggers is not None else [CSVLogger(exp_name="logs", log_dir=str(self.run_dir))]
@@ -102,14 +97,14 @@ class Trainer:
     # ------------------------------------------------------------------ checkpoints
     def meta(self) -> dict:
         """What a checkpoint needs to rebuild the networks: algorithm, config, sizes, scenario."""
-        base = self.env.base_env
         return {
             "version": CHECKPOINT_VERSION,
             "algo": self.algo_name,
             "algo_cfg": dataclasses.asdict(self.algo_cfg),
-            "n_agents": base.n_agents,
-            "n_obs": base.core.obs.size,
-            "n_actions": base.core.sites[0].actions.n,
+            "n_agents": self.dims.n_agents,
+            "n_obs": self.dims.n_obs,
+            "n_actions": self.dims.n_actions,
+            "state_size": self.dims.state_size,
             "site": config_to_dict(self.site),
             "reward_terms": self.reward_terms,
             "train_cfg": dataclasses.asdict(self.cfg),
@@ -119,7 +114,7 @@ class Trainer:
         """Write a checkpoint atomically (a crash never leaves half a file). ``full`` makes it
         resumable; otherwise it holds only what evaluation needs (small enough to ship)."""
         path.parent.mkdir(parents=True, exist_ok=True)
-        blob = {"meta": self.meta(), "policy": self.algo.qnet.state_dict(), "state": dataclasses.asdict(self.state)}
+        blob = {"meta": self.meta(), "policy": self.algo.actor_state(), "state": dataclasses.asdict(self.state)}
         if full:
             blob.update(self._training_state())
         tmp = path.with_suffix(".tmp")
@@ -128,10 +123,7 @@ class Trainer:
 
     def _training_state(self) -> dict:
         return {
-            "loss": self.algo.loss.state_dict(),
-            "exploration": self.algo.exploration.state_dict(),
-            "optimizer": self.optimizer.state_dict(),
-            "buffer": self.buffer.state_dict(),
+            "learner": self.algo.state_dict(),
             "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()},
             "episodes": self.env.base_env._episodes.copy(),
         }
@@ -139,17 +131,13 @@ class Trainer:
     def load(self, path: Path) -> None:
         """Restore everything :meth:`save` wrote; refuse a checkpoint of another configuration."""
         blob = read_checkpoint(path)
-        if "buffer" not in blob:
+        if "learner" not in blob:
             raise TrainingError(f"checkpoint {path}: holds only the policy; resume from checkpoints/last.pt")
         mine = self.meta()
         for key in ("algo", "algo_cfg", "n_agents", "n_obs", "n_actions", "site", "reward_terms"):
             if blob["meta"][key] != mine[key]:
                 raise TrainingError(f"checkpoint {path}: its {key} differs from this run's (resume with the same config)")
-        self.algo.qnet.load_state_dict(blob["policy"])
-        self.algo.loss.load_state_dict(blob["loss"])
-        self.algo.exploration.load_state_dict(blob["exploration"])
-        self.optimizer.load_state_dict(blob["optimizer"])
-        self.buffer.load_state_dict(blob["buffer"])
+        self.algo.load_state_dict(blob["learner"])
         self._resume = {"rng": blob["rng"], "episodes": blob["episodes"]}
         self.state = RunState(**blob["state"])
 
@@ -172,28 +160,13 @@ class Trainer:
                 logger.log_scalar(name, float(value), step=self.state.frames)
 
     def _update(self) -> dict[str, float]:
-        cfg = self.algo_cfg
-        losses = []
-        params = list(self.algo.loss.parameters())
-        for _ in range(cfg.updates_per_batch):
-            batch = self.buffer.sample()
-            loss = self.algo.loss(batch)["loss"]
-            if not torch.isfinite(loss):
-                raise TrainingError(f"non-finite loss {loss.item()} at update {self.state.updates} (key 'loss')")
-            self.optimizer.zero_grad()
-            loss.backward()
-            norm = torch.nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
-            if not torch.isfinite(norm):
-                raise TrainingError(f"non-finite gradient norm at update {self.state.updates} (key 'grad_norm')")
-            self.optimizer.step()
-            self.algo.target.step()
-            self.state.updates += 1
-            losses.append(loss.item())
-        return {"train/loss": float(np.mean(losses)), "train/grad_norm": float(norm)}
+        metrics = self.algo.update()
+        self.state.updates = self.algo.updates
+        return metrics
 
     def evaluate(self, episodes: int | None = None) -> dict:
         """Greedy policy through the shared harness on the evaluation seeds."""
-        policy = LearnedPolicy(self.algo.qnet)
+        policy = LearnedPolicy(self.algo.actor())
         result = evaluate(self.site, self.algo_name, lambda: policy, episodes or self.cfg.eval_episodes, self.cfg.eval_seed, progress=False)
         return result.summary()
 
@@ -206,7 +179,7 @@ class Trainer:
         frames_per_batch = cfg.n_envs * cfg.steps_per_env
         collector = Collector(
             self.env,
-            self.algo.explore,
+            self.algo.collect_policy,
             frames_per_batch=frames_per_batch,
             total_frames=frames_per_batch * remaining,
             reset_at_each_iter=True,
@@ -217,15 +190,14 @@ class Trainer:
         start = time.perf_counter() - self.state.wall_s
         try:
             for data in collector:
-                self.buffer.extend(data.reshape(-1))
+                self.algo.observe(data.reshape(-1))
                 self.state.frames += data.numel()
-                self.algo.exploration.step(data.numel())
                 metrics = self._update()
                 self.state.iteration += 1
                 self.state.wall_s = time.perf_counter() - start
                 metrics.update(self._collection_metrics(data))
                 self.state.episodes += int(metrics["train/episodes_done"])
-                metrics["train/epsilon"] = float(self.algo.exploration.eps)
+                metrics.update(self.algo.progress())
                 metrics["train/frames_per_s"] = self.state.frames / max(self.state.wall_s, 1e-9)
                 if self.state.iteration % cfg.eval_every == 0 or self.state.iteration == cfg.iterations:
                     summary = self.evaluate()
@@ -240,7 +212,7 @@ class Trainer:
                     frames=self.state.frames,
                     episodes=self.state.episodes,
                     ret=f"{metrics['train/return_per_step']:.3f}",
-                    eps=f"{metrics['train/epsilon']:.2f}",
+                    **{k.removeprefix("train/"): f"{v:.2f}" for k, v in self.algo.progress().items()},
                     fps=f"{metrics['train/frames_per_s']:.0f}",
                     tct=f"{self.state.last_eval:.1f}",
                 )
@@ -262,7 +234,7 @@ class Trainer:
             out[f"reward/{name}"] = float(nxt.get(reward_term_key(name)).mean())
         done = nxt.get("done").squeeze(-1)
         out["train/episodes_done"] = float(done.sum())
-        out["train/blocks_per_step"] = float(nxt.get(event_key("tasks_completed")).sum(-2).mean())
+        out["train/blocks_per_step"] = float(nxt.get(event_key(Event.TASKS_COMPLETED)).sum(-2).mean())
         return out
 
 

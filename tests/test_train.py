@@ -45,10 +45,10 @@ def test_checkpoint_round_trip(tmp_path):
     b.load(tmp_path / "checkpoints" / "last.pt")
     for (k, va), vb in zip(a.algo.loss.state_dict().items(), b.algo.loss.state_dict().values()):
         assert torch.equal(va, vb), k
-    sa, sb = a.optimizer.state_dict()["state"], b.optimizer.state_dict()["state"]
+    sa, sb = a.algo.optimizer.state_dict()["state"], b.algo.optimizer.state_dict()["state"]
     assert sa.keys() == sb.keys() and all(torch.equal(sa[i]["exp_avg_sq"], sb[i]["exp_avg_sq"]) for i in sa)
-    assert len(a.buffer) == len(b.buffer) == 64
-    assert torch.equal(a.buffer[:][("next", "agents", "reward")], b.buffer[:][("next", "agents", "reward")])
+    assert len(a.algo.buffer) == len(b.algo.buffer) == 64
+    assert torch.equal(a.algo.buffer[:][("next", "agents", "reward")], b.algo.buffer[:][("next", "agents", "reward")])
     assert torch.equal(b._resume["rng"]["torch"], rng_at_save)
     assert np.array_equal(b._resume["episodes"], a.env.base_env._episodes)
     assert b.state == a.state and float(b.algo.exploration.eps) == float(a.algo.exploration.eps)
