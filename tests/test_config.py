@@ -55,3 +55,9 @@ def test_physical_consistency_errors():
         from arl.envs.core import EnvCore
 
         EnvCore(load_scenario("site_small", obs={"use_local": False, "use_task": False, "use_global": False}))
+
+
+def test_reward_weights_are_not_a_scenario_setting():
+    # rewards come from reward=NAME (configs/reward/) alone: a scenario reward section would do nothing
+    with pytest.raises(ConfigError, match=r"env.reward: unknown field \(allowed: name, structure, n_robots"):
+        load_scenario("site_small", reward={"lam": 1.0})
