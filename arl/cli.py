@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import shlex
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,7 +41,7 @@ from .envs.structure import StructureError
 from .evaluation import evaluate, write_results
 from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, check_field, make_policy
-from .train import Trainer, TrainConfig, TrainingError, last_checkpoint
+from .train import Interrupted, Trainer, TrainConfig, TrainingError, last_checkpoint
 from .transforms import reward_transform
 
 COMMANDS = ("train", "evaluate", "benchmark", "render")
@@ -221,19 +222,35 @@ def _loggers(job: Job) -> list:
     return loggers
 
 
+def _resume_command(job: Job) -> str:
+    """The command line that continues this run: its own overrides, with ``resume=`` its folder."""
+    given = HydraConfig.get().overrides.task if HydraConfig.initialized() else []
+    kept = [o for o in given if o.partition("=")[0].lstrip("+~") not in ("resume", "output", "overwrite")]
+    return shlex.join(["arl", "train", *kept, f"resume={job.output}"])
+
+
 def run_train(job: Job) -> None:
-    """Train (or resume) a learning algorithm and report its final evaluation."""
+    """Train (or resume) a learning algorithm and report its final evaluation. Stopped by SIGINT or
+    SIGTERM, it says where the checkpoint is and how to continue, and exits with 130 or 143."""
     name, params = job.algos[0]
     job.output.mkdir(parents=True, exist_ok=True)
     (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
     trainer = Trainer(job.site, name, algorithm_config(name, params), job.reward_terms, job.train, job.output, _loggers(job))
     if job.resume is not None:
         trainer.load(last_checkpoint(job.resume))
+    checkpoint = last_checkpoint(job.output)
     try:
         state = trainer.train()
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: checkpoint saved to {last_checkpoint(job.output)} (continue with resume={job.output})")
-        raise SystemExit(130) from None
+    except Interrupted as stop:
+        if stop.saved:
+            print(f"\nstopped by {stop} at iteration {stop.iteration}: checkpoint saved to {checkpoint}")
+        elif stop.iteration is not None:
+            print(f"\nstopped at once by a second {stop}: {checkpoint} (iteration {stop.iteration}) is the last complete checkpoint")
+        else:
+            print(f"\nstopped at once by a second {stop}, before the first checkpoint")
+        if stop.iteration is not None:
+            print(f"continue with: {_resume_command(job)}")
+        raise SystemExit(stop.exit_code) from None
     except TrainingError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(1) from None
@@ -246,6 +263,9 @@ def run_train(job: Job) -> None:
         f"{name} on {job.site.name}: {state.iteration} iterations, {state.frames} frames, {state.wall_s:.0f} s; "
         f"best evaluation censored TCT {state.best_score:.1f} s; checkpoints in {job.output / 'checkpoints'}"
     )
+    if state.iteration < job.train.iterations:
+        print(f"time budget of {job.train.time_budget:g} s spent at iteration {state.iteration} of {job.train.iterations}; "
+              f"continue with: {_resume_command(job)}")
 
 
 # ---------------------------------------------------------------------- commands

@@ -8,6 +8,15 @@ networks, target networks, optimizer, replay buffer, exploration state, RNG stat
 episode counters and the run's counters (``last.pt``). A resumed run therefore equals an
 uninterrupted one. ``best.pt`` (best evaluation so far) holds only the policy, to ship and evaluate.
 Evaluation uses the one harness of ``arl.evaluation`` on seeds disjoint from the training seeds.
+
+Stops keep that property. During :meth:`Trainer.train`, SIGINT and SIGTERM only request a stop:
+the iteration under way finishes (its collection, update and any evaluation due), ``last.pt`` is
+written at that boundary and :class:`Interrupted` is raised. Stopping before the update instead
+would need the RNG streams and episode counters rewound to before the collection; finishing the
+iteration costs at most one iteration of waiting and makes the checkpoint exact. A second signal
+stops at once, without writing: the last complete ``last.pt`` stays (saves are atomic).
+``train.time_budget`` ends the run at the first boundary past that many wall seconds of this
+process's training (a resumed run starts a fresh budget), with ``last.pt`` written, and returns.
 """
 
 from __future__ import annotations
@@ -15,9 +24,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import random
+import signal
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import FrameType
 from typing import Any, Mapping
 
 import numpy as np
@@ -44,6 +56,50 @@ class TrainingError(RuntimeError):
     """Training cannot go on (non-finite loss or gradient, bad checkpoint)."""
 
 
+class Interrupted(Exception):
+    """Training stopped on a signal. ``saved``: ``last.pt`` was written at the iteration boundary
+    where it stopped; otherwise (a second signal) it stopped at once and ``last.pt`` is the last
+    one written before. ``iteration``: the iteration ``last.pt`` holds (None: there is none)."""
+
+    def __init__(self, signum: int, saved: bool, iteration: int | None) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum, self.saved, self.iteration = signum, saved, iteration
+
+    @property
+    def exit_code(self) -> int:
+        """The shell's status for a process ended by this signal: 130 (SIGINT), 143 (SIGTERM)."""
+        return 128 + self.signum
+
+
+class StopRequest:
+    """While entered (in the main thread), SIGINT and SIGTERM set :attr:`signum` instead of raising
+    wherever the interpreter happens to be (inside torch or tensordict code an exception gets
+    wrapped or lost); the previous handlers come back on exit. A second signal raises
+    ``KeyboardInterrupt`` at once."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.signum: int | None = None  # the latest signal received
+        self.count = 0
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> "StopRequest":
+        if threading.current_thread() is threading.main_thread():
+            self._previous = {s: signal.signal(s, self._handle) for s in self.SIGNALS}
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for s, handler in self._previous.items():
+            signal.signal(s, handler)
+        self._previous = {}
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:  # noqa: ARG002 (signal handler signature)
+        self.signum, self.count = signum, self.count + 1
+        if self.count > 1:
+            raise KeyboardInterrupt
+
+
 @dataclass
 class TrainConfig:
     n_envs: int = field(default=8, metadata={"range": (1, 4096)})  # sites stepped together
@@ -53,6 +109,7 @@ class TrainConfig:
     eval_episodes: int = field(default=5, metadata={"range": (1, 10**6)})  # episodes per evaluation
     eval_seed: int = field(default=10_000, metadata={"range": (0, 2**31)})  # harness seed (disjoint from training)
     checkpoint_every: int = field(default=25, metadata={"range": (1, 10**9)})  # iterations between checkpoints
+    time_budget: float = field(default=0.0, metadata={"range": (0.0, math.inf)})  # wall s of this call, then stop at a boundary (0: none)
     seed: int = field(default=0, metadata={"range": (0, 2**31)})  # seeds networks, exploration and training episodes
     progress: bool = True  # progress bar
 
@@ -95,6 +152,7 @@ class Trainer:
         self.optimizer = torch.optim.Adam(self.algo.loss.parameters(), lr=algo_cfg.lr)
         self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(algo_cfg.buffer_size), batch_size=algo_cfg.batch_size)
         self.state = RunState()
+        self.saved_iteration: int | None = None  # the iteration last.pt holds
         self._resume: dict | None = None
         self.loggers = loggers if loggers is not None else [CSVLogger(exp_name="logs", log_dir=str(self.run_dir))]
 
@@ -124,6 +182,8 @@ class Trainer:
         tmp = path.with_suffix(".tmp")
         torch.save(blob, tmp)
         tmp.replace(path)
+        if path == last_checkpoint(self.run_dir):
+            self.saved_iteration = self.state.iteration
 
     def _training_state(self) -> dict:
         return {
@@ -151,6 +211,8 @@ class Trainer:
         self.buffer.load_state_dict(blob["buffer"])
         self._resume = {"rng": blob["rng"], "episodes": blob["episodes"]}
         self.state = RunState(**blob["state"])
+        if Path(path).resolve() == last_checkpoint(self.run_dir).resolve():
+            self.saved_iteration = self.state.iteration
 
     def _restore_streams(self) -> None:
         """Put back the RNG states and episode counters of a loaded checkpoint. Called once the
@@ -197,11 +259,25 @@ class Trainer:
         return result.summary()
 
     def train(self) -> RunState:
-        """Run (or continue) training to ``train.iterations``; Ctrl-C saves a checkpoint first."""
-        cfg = self.cfg
-        remaining = cfg.iterations - self.state.iteration
-        if remaining <= 0:
+        """Run (or continue) training to ``train.iterations``, or until ``train.time_budget`` is
+        spent (then the state returned is short of them); ``last.pt`` holds the state returned.
+        Raises :class:`Interrupted` on SIGINT or SIGTERM (see the module doc)."""
+        if self.state.iteration >= self.cfg.iterations:
             return self.state
+        with StopRequest() as stop:
+            try:
+                return self._train(stop)
+            except Interrupted:
+                raise
+            except BaseException as exc:
+                if stop.count > 1:  # also when a library turned the KeyboardInterrupt into its own error
+                    raise Interrupted(stop.signum, False, self.saved_iteration) from exc
+                raise
+
+    def _train(self, stop: StopRequest) -> RunState:
+        cfg = self.cfg
+        began = time.perf_counter()
+        remaining = cfg.iterations - self.state.iteration
         frames_per_batch = cfg.n_envs * cfg.steps_per_env
         collector = Collector(
             self.env,
@@ -243,11 +319,13 @@ class Trainer:
                     fps=f"{metrics['train/frames_per_s']:.0f}",
                     tct=f"{self.state.last_eval:.1f}",
                 )
-                if self.state.iteration % cfg.checkpoint_every == 0:
+                stopping = stop.signum is not None and self.state.iteration < cfg.iterations
+                if self.state.iteration % cfg.checkpoint_every == 0 or stopping:
                     self.save(last_checkpoint(self.run_dir))
-        except KeyboardInterrupt:
-            self.save(last_checkpoint(self.run_dir))
-            raise
+                if stopping:
+                    raise Interrupted(stop.signum, True, self.state.iteration)
+                if cfg.time_budget and time.perf_counter() - began >= cfg.time_budget:
+                    break
         finally:
             bar.close()
             collector.shutdown()

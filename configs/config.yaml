@@ -28,7 +28,8 @@ train:  # arl train (arl/train.py TrainConfig)
   eval_every: 25  # iterations between evaluations through the harness
   eval_episodes: 5  # episodes per evaluation
   eval_seed: 10000  # harness seed of those evaluations (training episodes use other seeds)
-  checkpoint_every: 25  # iterations between checkpoints (and at the end, and on Ctrl-C)
+  checkpoint_every: 25  # iterations between checkpoints (and at the end, and at a stop)
+  time_budget: 0  # wall seconds, then stop at an iteration boundary with a checkpoint (0: none; a resumed run gets a fresh budget)
   progress: true
 logger:
   csv: true  # always written: RUN/logs/scalars/<group>/<name>.csv
