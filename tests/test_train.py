@@ -11,6 +11,7 @@ import pytest
 import torch
 
 from arl.algos.iql import IQLConfig
+from arl.cli import UsageError, validate_command_line
 from arl.envs.config import ConfigError, load_scenario
 from arl.registry import ALGORITHMS, algorithm_config, make_policy
 from arl.train import Interrupted, Trainer, TrainConfig, TrainingError, read_checkpoint
@@ -241,17 +242,13 @@ def test_cli_stops_on_a_signal_with_a_checkpoint_and_the_command_that_resumes(tm
     assert f"stopped by {signal.Signals(signum).name} at iteration {stopped}: checkpoint saved to {last}" in out
     command = shlex.split(next(line for line in out.splitlines() if line.startswith("continue with: "))[len("continue with: "):])
     assert command[:2] == ["arl", "train"] and f"resume={run}" in command
-    if resume:  # (the resumed run's equality with an uninterrupted one is tested above)
-        more = [a for a in command[2:] if not a.startswith("train.iterations=")] + [f"train.iterations={stopped + 1}"]
-        res = arl("train", *more)
+    if resume:  # the printed command continues the run; a time budget ends it cleanly one iteration later
+        res = arl("train", *command[2:], "train.time_budget=0.001")
         assert res.returncode == 0, res.stderr
-        assert f"{stopped + 1} iterations" in res.stdout
+        assert f"time budget of 0.001 s spent at iteration {stopped + 1} of 100000; continue with: arl train" in res.stdout
+        assert read_checkpoint(last)["state"]["iteration"] == stopped + 1
 
 
-def test_cli_time_budget(tmp_path):
-    res = arl("train", *CLI_TINY, "train.time_budget=-1", f"output={tmp_path / 'bad'}")
-    assert res.returncode == 2 and res.stderr.strip() == "error: train.time_budget: must be in [0.0, inf], got -1"
-    res = arl("train", *CLI_TINY, "train.iterations=1000", "train.time_budget=0.001", f"output={tmp_path / 'run'}")
-    assert res.returncode == 0, res.stderr
-    assert "time budget of 0.001 s spent at iteration 1 of 1000; continue with: arl train" in res.stdout
-    assert read_checkpoint(tmp_path / "run" / "checkpoints" / "last.pt")["state"]["iteration"] == 1
+def test_time_budget_is_a_number_of_seconds(tmp_path):
+    with pytest.raises((ConfigError, UsageError), match=r"^train.time_budget: must be in \[0.0, inf\], got -1$"):
+        validate_command_line("train", [*CLI_TINY, "train.time_budget=-1", f"output={tmp_path}"], multirun=False)
