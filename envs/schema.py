@@ -2,8 +2,8 @@
 
 Every config dataclass of the project (the scenario, the algorithms, training, evaluation) declares
 its constraints where the field is defined, with :func:`param`; :func:`apply` merges a mapping of
-user values into a dataclass instance (type checks, unknown keys, nested sections) and
-:func:`validate` checks every declared rule. Errors are one line naming the full key::
+user values into a dataclass instance (type checks, unknown keys, nested sections, the rules of the
+values it sets) and :func:`validate` checks every declared rule (also of values set in code). Errors are one line naming the full key::
 
     env.n_robots: must be >= 1, got 0
     env.decision.offer: 'best' not allowed (allowed: eta, priority, mixed)
@@ -123,7 +123,7 @@ def _coerce(value: Any, kind: type, nullable: bool, key: str) -> Any:
 
 def apply(obj: T, updates: Mapping[str, Any], prefix: str) -> T:
     """Set ``updates`` (nested sections as mappings) on the config dataclass ``obj`` in place,
-    checking names and types; ranges and choices are checked by :func:`validate`."""
+    checking names, types and the rules of the fields set."""
     fields = {f.name: f for f in dataclasses.fields(obj)}
     hints = typing.get_type_hints(type(obj))
     for name, value in updates.items():
@@ -136,7 +136,10 @@ def apply(obj: T, updates: Mapping[str, Any], prefix: str) -> T:
                 raise ConfigError(f"{key}: must be a mapping of {', '.join(f.name for f in dataclasses.fields(current))}")
             apply(current, value, key)
         else:
-            setattr(obj, name, _coerce(value, *_kind(hints[name]), key))
+            kind, nullable = _kind(hints[name])
+            coerced = _coerce(value, kind, nullable, key)
+            _check_rule(fields[name], nullable, value, key)  # the message quotes the value as given
+            setattr(obj, name, coerced)
     return obj
 
 
@@ -165,9 +168,9 @@ def check_value(cls: type, name: str, value: Any, key: str) -> Any:
     ``key`` (for a setting that lives outside its dataclass's section, such as the top-level seed)."""
     f = next(f for f in dataclasses.fields(cls) if f.name == name)
     kind, nullable = _kind(typing.get_type_hints(cls)[name])
-    value = _coerce(value, kind, nullable, key)
+    coerced = _coerce(value, kind, nullable, key)
     _check_rule(f, nullable, value, key)
-    return value
+    return coerced
 
 
 def build(cls: type[T], updates: Mapping[str, Any], prefix: str, base: T | None = None) -> T:

@@ -42,7 +42,7 @@ def test_rule_text(rule, text):
         ({"count": 1.5}, "x.count: must be int, got 1.5"),
         ({"count": True}, "x.count: must be int, got True"),
         ({"flag": 1}, "x.flag: must be true or false, got 1"),
-        ({"limit": -1}, "x.limit: must be > 0 or null, got -1.0"),
+        ({"limit": -1}, "x.limit: must be > 0 or null, got -1"),
         ({"limit": "soon"}, "x.limit: must be float or null, got 'soon'"),
         ({"inner": {"rate": 1.0}}, "x.inner.rate: must be in [0, 1), got 1.0"),
         ({"inner": {"mode": "c"}}, "x.inner.mode: 'c' not allowed (allowed: a, b)"),
