@@ -1,6 +1,7 @@
 """The built wheel is complete: installed into an empty folder, away from the source tree, it runs
 ``arl evaluate`` with every ``arl`` module and config coming from that folder, even read-only."""
 
+import ast
 import json
 import os
 import shutil
@@ -12,7 +13,6 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-PACKAGE_DIRS = {"arl": "arl", "arl.envs": "envs", "arl.algos": "algos", "arl.configs": "configs"}
 NOT_SHIPPED = (".git", ".venv", "build", "dist", "outputs", "results", "notebooks", "tests", "benchmarks", "wandb",
                "__pycache__", "*.egg-info", ".pytest_cache", ".hypothesis")
 # Runs `python -m arl ARGS...` and then reports the file of every loaded arl module.
@@ -25,10 +25,17 @@ runpy.run_module("arl", run_name="__main__", alter_sys=True)
 """
 
 
+def package_dirs() -> dict[str, str]:
+    """setup.py's ``PACKAGE_DIRS``: import package -> folder."""
+    tree = ast.parse((ROOT / "setup.py").read_text())
+    (node,) = [n for n in tree.body if isinstance(n, ast.Assign) and n.targets[0].id == "PACKAGE_DIRS"]
+    return ast.literal_eval(node.value)
+
+
 def shipped_files() -> set[str]:
     """What the wheel must hold: every module and YAML under the folders mapped to ``arl.*``."""
     out = set()
-    for package, folder in PACKAGE_DIRS.items():
+    for package, folder in package_dirs().items():
         base = ROOT / folder
         for path in [*base.rglob("*.py"), *base.rglob("*.yaml")]:
             if "__pycache__" not in path.parts:
