@@ -55,7 +55,7 @@ class BatchCore:
         self.cfg = cfg
         self.store = SiteStore(cfg, structure if structure is not None else load_structure(cfg.structure), n_sites)
         self.sites = [Site(cfg, store=self.store, row=b) for b in range(n_sites)]
-        self.obs = ObservationBuilder(self.store)
+        self.obs = ObservationBuilder(self.store, self.sites)
 
     def _transition(self, rows: np.ndarray, events: list[dict[str, np.ndarray]]) -> Transition:
         sites = [self.sites[b] for b in rows]
@@ -81,7 +81,7 @@ class BatchCore:
     def step(self, rows: Sequence[int] | np.ndarray, actions: np.ndarray) -> Transition:
         """Apply ``actions[i]`` (one per robot) at ``rows[i]`` and advance those sites together."""
         rows = np.asarray(rows, dtype=np.int64)
-        return self._transition(rows, step_sites(self.store, rows, actions))
+        return self._transition(rows, step_sites(self.store, self.sites, rows, actions))
 
 
 class EnvCore:

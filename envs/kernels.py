@@ -93,8 +93,8 @@ def passed_waypoints(moving, has_more, waypoint, pos, passed):
 @njit
 def command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h, v_max, a_max,
             cmd, speed, prev2):
-    """Commanded velocities toward each moving robot's waypoint within the speed and acceleration
-    limits, slowing to stop at the goal (rotated while side-stepping); also the target speed and
+    """Commanded velocities toward each moving robot's waypoint within its speed and acceleration
+    limits (``v_max``, ``a_max``: (B, N)), slowing to stop at the goal (rotated while side-stepping); also the target speed and
     the speed^2 before the substep. Robots that do not move get zeros."""
     for b in range(moving.shape[0]):
         for r in range(moving.shape[1]):
@@ -111,10 +111,10 @@ def command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, si
             if clock[b] < sidestep_until[b, r]:
                 s = side_sign[b, r] * _SIN_SIDE
                 ux, uy = _COS_SIDE * ux - s * uy, s * ux + _COS_SIDE * uy
-            sp = min(v_max, math.sqrt(2 * a_max * (dist + waypoint_rest[b, r])))
+            sp = min(v_max[b, r], math.sqrt(2 * a_max[b, r] * (dist + waypoint_rest[b, r])))
             speed[b, r] = sp
             dvx, dvy = ux * sp - vx, uy * sp - vy
-            step = min(1.0, a_max * h[b] / max(math.sqrt(dvx * dvx + dvy * dvy), EPS))
+            step = min(1.0, a_max[b, r] * h[b] / max(math.sqrt(dvx * dvx + dvy * dvy), EPS))
             cmd[b, r, 0] = vx + dvx * step
             cmd[b, r, 1] = vy + dvy * step
 
@@ -123,8 +123,9 @@ def command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, si
 def accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time, idle_power,
            charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying):
     """Idle power, drive energy (rolling resistance at the commanded speed plus any gain in kinetic
-    energy, with the carried mass, through the drive efficiency), charging and phase clocks over
-    each active site's ``h`` seconds; batteries are kept within [0, capacity]. ``dying`` marks
+    energy, with the carried mass, through the robot's drive efficiency), charging and phase clocks
+    over each active site's ``h`` seconds; batteries are kept within [0, capacity] (``capacity``
+    and ``drive_efficiency``: (B, N)). ``dying`` marks
     robots whose battery ran out; returns whether any."""
     found = False
     for b in range(status.shape[0]):
@@ -142,7 +143,7 @@ def accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery
                 c2 = cmd[b, r, 0] * cmd[b, r, 0] + cmd[b, r, 1] * cmd[b, r, 1]
                 rolling = rolling_coeff * gravity * hb * math.sqrt(c2)
                 kinetic = max(0.5 * (c2 - prev2[b, r]), 0.0)
-                motion = mass[b, r] * (rolling + kinetic) / drive_efficiency
+                motion = mass[b, r] * (rolling + kinetic) / drive_efficiency[b, r]
                 energy[b, r, 0] += motion
                 battery[b, r] -= motion
             if st == _CHARGING:
@@ -150,7 +151,7 @@ def accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery
             for p in range(3):
                 if PHASE[st, p] != 0.0:
                     phase_time[b, r, p] += hb
-            battery[b, r] = min(max(battery[b, r], 0.0), capacity)
+            battery[b, r] = min(max(battery[b, r], 0.0), capacity[b, r])
             dying[b, r] = battery[b, r] <= 0.0 and not DOWN[st]
             found |= dying[b, r]
     return found

@@ -10,14 +10,14 @@ by ``ETA_SCALE``.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Protocol, Sequence
 
 import numpy as np
 
 from .codes import N_STATUS, BlockState, Status
 from .config import ConfigError
 from .jit import length, njit
-from .store import GLOBAL_HEAD, SiteStore
+from .store import GLOBAL_HEAD, SiteStore, global_vectors
 
 ETA_SCALE = 60.0  # seconds that map to 1.0 in time-like features
 TASK_SLOT_FEATURES = ("pick_dx", "pick_dy", "place_dx", "place_dy", "eta", "priority", "layer", "contention", "valid")
@@ -71,8 +71,8 @@ def _local_features(pos, true_pos, vel, battery, carry, status, top, column_xy, 
             o = out[b, r]
             px, py = pos[b, r, 0], pos[b, r, 1]
             o[0], o[1] = px / half, py / half
-            o[2], o[3] = vel[b, r, 0] / max_speed, vel[b, r, 1] / max_speed
-            o[4] = battery[b, r] / capacity
+            o[2], o[3] = vel[b, r, 0] / max_speed[b, r], vel[b, r, 1] / max_speed[b, r]
+            o[4] = battery[b, r] / capacity[b, r]
             o[5] = 1.0 if carry[b, r] else 0.0
             o[6 + status[b, r]] = 1.0
             k = 6 + N_STATUS
@@ -154,20 +154,28 @@ def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_conte
             te = timer_end[b, r]
             timer = te - clock[b] if np.isfinite(te) else 0.0
             remaining = _remaining(status[b, r], timer, pos[b, r], task[b, r], depot[b, r], pose[b, r], charger[b, r],
-                                   depots, poses, chargers, depot_pose_dist, block_z, v, pick_time, place_time, lift_time)
+                                   depots, poses, chargers, depot_pose_dist, block_z, v[b, r], pick_time, place_time, lift_time)
             o[k * n_feat] = remaining / ETA_SCALE
             o[k * n_feat + 1] = 1.0 if task[b, r] >= 0 else 0.0
 
 
-class ObservationBuilder:
-    """Builds the observations of the sites of one store according to ``cfg.obs``."""
+class NoiseSource(Protocol):
+    """A site as the observation builder sees it: the source of its sensor noise."""
 
-    def __init__(self, store: SiteStore) -> None:
-        cfg = store.cfg
+    rng_noise: np.random.Generator
+
+
+class ObservationBuilder:
+    """Builds the observations of the sites of one store according to ``cfg.obs``; ``sites[b]``
+    is the site of store row ``b``."""
+
+    def __init__(self, store: SiteStore, sites: Sequence[NoiseSource]) -> None:
+        cfg = store.scenario.cfg
         o = cfg.obs
         if not (o.use_local or o.use_task or o.use_global):
             raise ConfigError("env.obs: at least one of use_local, use_task, use_global must be true")
         self.store = store
+        self.sites = sites
         self.cfg = cfg
         self.n = cfg.n_robots
         self.k = cfg.decision.n_candidates
@@ -178,20 +186,19 @@ class ObservationBuilder:
         self.global_size = GLOBAL_HEAD + o.n_layer_bins + 1 if o.use_global else 0
         self.size = self.local_size + self.task_size + self.global_size
         self.state_size = _OWN * self.n + GLOBAL_HEAD + o.n_layer_bins
-        self.column_xy = store.column_xy
-        self.block_z = store.block_z
-        self.height_scale = store.structure.n_layers * store.structure.block_size
+        self.column_xy = store.scenario.column_xy
+        self.block_z = store.scenario.block_z
+        self.height_scale = store.scenario.structure.n_layers * store.scenario.structure.block_size
 
     # ------------------------------------------------------------------ parts
     def _own(self, rows: np.ndarray, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
         st = self.store
-        robot = self.cfg.robot
         onehot = (st.status[rows][..., None] == np.arange(N_STATUS)).astype(float)
         return np.concatenate(
             [
                 pos / self.half,
-                vel / robot.max_speed,
-                (st.battery[rows] / robot.battery_capacity)[..., None],
+                vel / st.max_speed[rows][..., None],
+                (st.battery[rows] / st.battery_capacity[rows])[..., None],
                 st.carry[rows][..., None].astype(float),
                 onehot,
             ],
@@ -200,30 +207,29 @@ class ObservationBuilder:
 
     def local(self, rows: np.ndarray, noise: np.ndarray | None) -> np.ndarray:
         st = self.store
-        lay = st.layout
+        lay = st.scenario.layout
         true_pos = st.pos[rows]
         pos, vel = true_pos, st.vel[rows]
         if noise is not None:
             pos = pos + noise[..., :2]
             vel = vel + noise[..., 2:4]
         out = np.empty((len(rows), self.n, self.local_size))
-        robot = self.cfg.robot
         _local_features(pos, true_pos, vel, st.battery[rows], st.carry[rows], st.status[rows], st.column_top[rows],
                         self.column_xy, lay.depots, lay.chargers, st.depot_load[rows], st.charger_load[rows], self.half,
-                        robot.max_speed, robot.battery_capacity, self.height_scale, self.m_rob, self.m_blk, out)
+                        st.max_speed[rows], st.battery_capacity[rows], self.height_scale, self.m_rob, self.m_blk, out)
         return out
 
     def task(self, rows: np.ndarray) -> np.ndarray:
         """s_task of every robot of the sites at ``rows``: the K candidate slots, then the current
         task's remaining estimate and whether there is one."""
         st, cfg = self.store, self.cfg
-        lay = st.layout
+        lay = st.scenario.layout
         out = np.empty((len(rows), self.n, self.task_size))
         _task_features(
             st.pos[rows], st.offers[rows], st.offer_depot[rows], st.offer_eta[rows], st.offer_valid[rows],
             st.offer_contention[rows], st.block_state[rows], st.status[rows], st.timer_end[rows], st.clock[rows],
             st.task[rows], st.depot[rows], st.pose[rows], st.charger[rows], lay.depots, lay.block_xy, lay.poses,
-            lay.chargers, lay.depot_pose_dist, self.block_z, self.half, cfg.obs.n_layer_bins, cfg.robot.max_speed,
+            lay.chargers, lay.depot_pose_dist, self.block_z, self.half, cfg.obs.n_layer_bins, st.max_speed[rows],
             cfg.task.pick_time, cfg.task.place_time, cfg.task.lift_time_per_layer, out,
         )
         return out
@@ -244,7 +250,7 @@ class ObservationBuilder:
             sigma = self.cfg.faults.sensor_noise
             noise = None
             if sigma > 0:
-                noise = np.stack([self.store.sites[b].rng_noise.normal(0.0, sigma, size=(self.n, 4)) for b in rows])
+                noise = np.stack([self.sites[b].rng_noise.normal(0.0, sigma, size=(self.n, 4)) for b in rows])
             parts.append(self.local(rows, noise))
         if o.use_task:
             parts.append(self.task(rows))
@@ -258,5 +264,5 @@ class ObservationBuilder:
         rows = np.asarray(rows, dtype=np.int64)
         st = self.store
         own = self._own(rows, st.pos[rows], st.vel[rows]).reshape(len(rows), -1)
-        glob = np.stack([st.sites[b].global_vector() for b in rows])
+        glob = global_vectors(st, rows)
         return np.concatenate([own, glob], axis=-1).astype(np.float32)

@@ -75,7 +75,7 @@ class ConstructionEnv(ParallelEnv):
         infos = {}
         for i, a in enumerate(self.possible_agents):
             info: dict[str, Any] = {name: float(v[i]) for name, v in tr.events.items()}
-            info["candidates"] = site.offers[i].copy()
+            info["candidates"] = site.state.offers[i].copy()
             if metrics is not None:
                 info["episode"] = metrics
             infos[a] = info

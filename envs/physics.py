@@ -6,7 +6,8 @@ complete or its time limit is hit. The sites advance together, one substep at a 
 its own clock; a site that has reached its epoch stops while the others go on. The velocity
 controller, energy, stall and arrival tests run as compiled kernels over the (B, N) robot arrays
 (:mod:`arl.envs.kernels`); only pymunk's step and the rare discrete events (a waypoint passed, an
-arrival, a due timer, a depleted battery) call into the individual :class:`~arl.envs.site.Site`.
+arrival, a due timer, a depleted battery) call back into the individual sites, which the caller
+passes in (:class:`SiteCallbacks`; the store itself holds arrays only).
 
 In a substep a site with a moving robot steps its pymunk world by ``physics.dt`` (never by a sliver
 under ``kernels.MIN_SUBSTEP * dt``: pymunk's overlap correction scales with 1/h); a site where nothing
@@ -15,16 +16,33 @@ moves jumps straight to its next timer, fault or broadcast.
 
 from __future__ import annotations
 
+from typing import Mapping, Protocol, Sequence
+
 import numpy as np
 
 from . import kernels as k
 from .store import SiteStore
 
 
-def advance(store: SiteStore, rows: np.ndarray) -> None:
-    """Advance the sites at ``rows`` of ``store`` to their next decision epochs."""
-    cfg = store.cfg
-    sites = store.sites
+class SiteCallbacks(Protocol):
+    """What :func:`advance` asks of one site (:class:`~arl.envs.site.Site` implements it)."""
+
+    def next_waypoint(self, r: int) -> None: ...
+
+    def physics_step(self, cmd: np.ndarray, h: float) -> None: ...
+
+    def check_battery(self) -> None: ...
+
+    def handle_arrivals(self, arrived: np.ndarray, give_up: np.ndarray) -> None: ...
+
+    def process_timers(self) -> None: ...
+
+
+def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, SiteCallbacks], rows: np.ndarray) -> None:
+    """Advance the sites at ``rows`` of ``store`` to their next decision epochs; ``sites[b]`` is
+    the site of row ``b``."""
+    sc = store.scenario
+    cfg = sc.cfg
     shape = store.status.shape
     t_end = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
     active = np.zeros(shape[0], dtype=bool)
@@ -35,17 +53,17 @@ def advance(store: SiteStore, rows: np.ndarray) -> None:
     moving, passed, dying, arrived, give_up = (np.zeros(shape, dtype=bool) for _ in range(5))
     speed, prev2 = np.zeros(shape), np.zeros(shape)
     cmd = np.zeros((*shape, 2))
-    robot, energy = cfg.robot, cfg.energy
-    plan = (store.status, store.clock, t_end, store.placed, store.structure.n_blocks, store.time_limit,
+    energy = cfg.energy
+    plan = (store.status, store.clock, t_end, store.placed, sc.n_blocks, store.time_limit,
             store.timer_end, store.next_fault, store.next_broadcast, cfg.physics.dt, active, h, stepped, moving, order)
     waypoints = (moving, store.has_more, store.waypoint, store.pos, passed)
     command = (moving, store.waypoint, store.pos, store.vel, store.waypoint_rest, store.clock, store.sidestep_until,
-               store.side_sign, h, robot.max_speed, robot.max_accel, cmd, speed, prev2)
+               store.side_sign, h, store.max_speed, store.max_accel, cmd, speed, prev2)
     accrue = (active, store.status, h, stepped, moving, cmd, prev2, store.mass, store.energy, store.battery,
-              store.phase_time, energy.idle_power, cfg.site.charge_power, robot.battery_capacity,
-              energy.rolling_coeff, energy.gravity, energy.drive_efficiency, dying)
+              store.phase_time, energy.idle_power, cfg.site.charge_power, store.battery_capacity,
+              energy.rolling_coeff, energy.gravity, store.drive_efficiency, dying)
     arrivals = (store.status, h, stepped, moving, speed, store.vel, store.pos, store.goal, store.goal_radius,
-                store.task, store.layout.block_xy, robot.reach, store.clock, store.stall_time, store.pose_stall,
+                store.task, sc.layout.block_xy, cfg.robot.reach, store.clock, store.stall_time, store.pose_stall,
                 store.errand_stall, store.sidestep_until, arrived, give_up)
     timers = (active, store.clock, store.timer_end, store.next_fault, store.next_broadcast, due)
     while (n_stepped := k.plan(*plan)) >= 0:

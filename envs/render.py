@@ -47,8 +47,8 @@ def render_site(site: Site, size: int = 480) -> np.ndarray:
     draw.rectangle([px((-hx, hy)), px((hx, -hy))], outline=(160, 150, 130))
     b = site.structure.block_size / 2
     n_layers = site.structure.n_layers
-    tops = site.column_top
-    for col, xy in enumerate(site.column_xy):
+    tops = site.state.column_top
+    for col, xy in enumerate(site.scenario.column_xy):
         box = [px(xy + (-b, b)), px(xy + (b, -b))]
         if tops[col] > 0:
             level = tops[col] / (n_layers * site.structure.block_size)
@@ -61,13 +61,14 @@ def render_site(site: Site, size: int = 480) -> np.ndarray:
     for xy in site.layout.chargers:
         draw.rectangle([px(xy + (-0.5, 0.5)), px(xy + (0.5, -0.5))], fill=(250, 230, 90), outline=(120, 100, 0))
     r = site.cfg.robot.radius
+    st = site.state
     for i in range(site.n):
-        p = site.pos[i]
-        draw.ellipse([px(p + (-r, r)), px(p + (r, -r))], fill=_STATUS_COLOURS[int(site.status[i])], outline=(0, 0, 0))
-        if site.carrying[i]:
+        p = st.pos[i]
+        draw.ellipse([px(p + (-r, r)), px(p + (r, -r))], fill=_STATUS_COLOURS[int(st.status[i])], outline=(0, 0, 0))
+        if st.carry[i]:
             c = r / 2
             draw.rectangle([px(p + (-c, c)), px(p + (c, -c))], fill=(150, 100, 60))
-        battery = site.battery[i] / site.cfg.robot.battery_capacity
+        battery = st.battery[i] / st.battery_capacity[i]
         x0, y0 = px(p + (-r, -r - 0.15))
         draw.line([(x0, y0), (x0 + battery * 2 * r * scale, y0)], fill=(0, 150, 0), width=2)
     share = site.n_placed / site.n_blocks

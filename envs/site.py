@@ -17,7 +17,7 @@ index); each loser gets a conflict event and decides again at once, with fresh o
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 import pymunk
@@ -28,42 +28,31 @@ from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
 from .kernels import EPS as _EPS
 from .layout import SiteLayout
-from .offers import compute_offers, critical_energy
+from .masks import refresh_masks
+from .offers import compute_offers
 from .physics import advance
-from .store import GLOBAL_HEAD, SiteStore
+from .scenario import Scenario
+from .state import SiteState
+from .store import SiteStore, global_vectors
 from .structure import Structure, load_structure
 
 __all__ = [
     "DOWN", "EVENT_NAMES", "IDLING", "MOVING", "N_STATUS", "STATUS_NAMES", "WORKING",
-    "ActionLayout", "BlockState", "Site", "Status", "action_masks", "step_sites",
+    "ActionLayout", "BlockState", "Site", "Status", "step_sites",
 ]
 
 SERVICE_RADIUS = 1.5  # a robot this close to a depot or charger joins its queue (m)
 
 
-def action_masks(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarray:
-    """(len(rows), n, K+3) bool: the legal actions of every robot of the sites at ``rows``."""
-    cfg = store.cfg
-    act = store.actions
-    deciding = store.status[rows] == Status.IDLE
-    battery = store.battery[rows]
-    critical = battery < critical_energy(store, store.pos[rows])
-    mask = np.zeros((*deciding.shape, act.n), dtype=bool)
-    mask[..., : act.k] = store.offer_valid[rows] & deciding[..., None]
-    mask[..., act.wait] = deciding & ~critical
-    mask[..., act.recharge] = deciding & (battery < 0.98 * cfg.robot.battery_capacity)
-    mask[..., act.cont] = ~deciding
-    mask[..., act.wait] |= deciding & ~mask.any(axis=-1)
-    return mask
-
-
-def step_sites(store: SiteStore, rows: Sequence[int] | np.ndarray, actions: np.ndarray) -> list[dict[str, np.ndarray]]:
+def step_sites(
+    store: SiteStore, sites: Sequence[Site] | Mapping[int, Site], rows: Sequence[int] | np.ndarray, actions: np.ndarray
+) -> list[dict[str, np.ndarray]]:
     """Apply ``actions[i]`` (one per robot) to the site at ``rows[i]`` and advance all of them to
-    their next decision epochs in one lock-step pass; return each site's event counters. Actions
-    are checked against the masks of the last reset or step, the ones the agents were given."""
+    their next decision epochs in one lock-step pass; return each site's event counters.
+    ``sites[b]`` is the site of store row ``b``. Actions are checked against the masks of the
+    last reset or step, the ones the agents were given."""
     rows = np.asarray(rows, dtype=np.int64)
-    sites = [store.sites[b] for b in rows]
-    act = store.actions
+    act = store.scenario.actions
     mask = store.mask[rows]
     actions = np.asarray(actions, dtype=np.int64).reshape(mask.shape[:2])
     legal = np.take_along_axis(mask, np.clip(actions, 0, act.n - 1)[..., None], axis=-1)[..., 0]
@@ -71,20 +60,28 @@ def step_sites(store: SiteStore, rows: Sequence[int] | np.ndarray, actions: np.n
     fallback = np.where(store.status[rows] == Status.IDLE, np.where(mask[..., act.wait], act.wait, act.recharge), act.cont)
     actions = np.where(legal, actions, fallback)
     invalid = (~legal).sum(axis=1).tolist()
-    for site, a, bad in zip(sites, actions, invalid):
-        site.begin_step(a, bad)
-    advance(store, rows[~(store.status[rows] == Status.IDLE).any(axis=1)])
-    events = [site.end_step() for site in sites]
+    for b, a, bad in zip(rows.tolist(), actions, invalid):
+        sites[b].begin_step(a, bad)
+    advance(store, sites, rows[~(store.status[rows] == Status.IDLE).any(axis=1)])
+    events = [sites[b].end_step() for b in rows.tolist()]
     compute_offers(store, rows)
-    store.mask[rows] = action_masks(store, rows)
+    refresh_masks(store, rows)
     return events
 
 
 class Site:
     """One construction site. ``reset(seed)`` then ``step(actions)`` until ``terminated`` or
-    ``truncated``. All robot state lives in numpy arrays indexed by robot id: views of row ``row``
-    of a :class:`~arl.envs.store.SiteStore` shared with other sites (its own one-row store when
-    none is given)."""
+    ``truncated``.
+
+    Its arrays are ``state`` (:class:`~arl.envs.state.SiteState`, every field declared in
+    :mod:`arl.envs.state`): views of row ``row`` of a :class:`~arl.envs.store.SiteStore` shared
+    with other sites (its own one-row store when none is given), written in place. Its static part
+    is the store's ``scenario``. Outside arrays a site keeps only what the event logic needs as
+    Python objects: the pymunk world (``space``, ``bodies``, ``markers``, ``robot_bodies``), each
+    robot's remaining waypoints (``paths``), the depot and charger queues, the fault schedule and
+    its cursor, the random streams of the episode (``rng_init``, ``rng_fault``, ``rng_comm``,
+    ``rng_noise``), and the current step's event counters.
+    """
 
     def __init__(self, cfg: SiteConfig, structure: Structure | None = None, store: SiteStore | None = None, row: int = 0) -> None:
         self.cfg = cfg
@@ -96,128 +93,53 @@ class Site:
         if store is None:
             store = SiteStore(cfg, structure if structure is not None else load_structure(cfg.structure), 1)
         self.store, self.row = store, row
-        store.sites[row] = self
-        self.structure = store.structure
-        self.layout: SiteLayout = store.layout
-        for name, view in store.row(row).items():
-            setattr(self, name, view)
+        self.state: SiteState = store.row(row)
+        self.scenario: Scenario = store.scenario
+        self.structure: Structure = self.scenario.structure
+        self.layout: SiteLayout = self.scenario.layout
+        self.actions: ActionLayout = self.scenario.actions
         self.n = cfg.n_robots
-        self.k = cfg.decision.n_candidates
-        self.actions: ActionLayout = store.actions
-        s = self.structure
-        self.n_blocks = s.n_blocks
-        self.block_z = store.block_z
-        self.above = np.full(self.n_blocks, -1, dtype=np.int64)
-        has_support = s.support >= 0
-        self.above[s.support[has_support]] = np.flatnonzero(has_support)
-        index = {tuple(c): i for i, c in enumerate(s.cells.tolist())}
-        self.neighbours = [
-            [index[n] for n in ((x + 1, y, z), (x - 1, y, z), (x, y + 1, z), (x, y - 1, z)) if n in index]
-            for x, y, z in s.cells.tolist()
-        ]
-        self.block_column, self.column_xy = store.block_column, store.column_xy
-        self.lift_energy = store.lift_energy
-        bins = cfg.obs.n_layer_bins
-        self._layer_bin = np.minimum(self.block_z, bins - 1)  # layers beyond the bins merge into the last
-        self._bin_total = np.bincount(self._layer_bin, minlength=bins).astype(float)
-        self.time_limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
-        store.time_limit[row] = self.time_limit
+        self.k = self.actions.k
+        self.n_blocks = self.structure.n_blocks
 
-    # ------------------------------------------------------------------ scalars kept in the store
+    # ------------------------------------------------------------------ scalars kept in the state
     @property
     def time(self) -> float:
         """Simulated seconds since reset."""
-        return float(self.store.clock[self.row])
-
-    @time.setter
-    def time(self, value: float) -> None:
-        self.store.clock[self.row] = value
+        return float(self.state.clock)
 
     @property
     def n_placed(self) -> int:
-        return int(self.store.placed[self.row])
-
-    @n_placed.setter
-    def n_placed(self, value: int) -> None:
-        self.store.placed[self.row] = value
+        return int(self.state.placed)
 
     @property
-    def _next_broadcast(self) -> float:
-        return float(self.store.next_broadcast[self.row])
-
-    @_next_broadcast.setter
-    def _next_broadcast(self, value: float) -> None:
-        self.store.next_broadcast[self.row] = value
-
-    # ------------------------------------------------------------------ bounds
-    def completion_lower_bound(self) -> float:
-        """A simple lower bound on completion time (s), used to fix the episode time limit.
-
-        The largest of: (1) total per-block work -- shortest carry from a depot that stocks the
-        block, at full speed, picking, placing and lifting -- shared perfectly among all robots;
-        (2) depot throughput: all picks spread evenly over the depots, or the picks only one depot
-        stocks, whichever is larger, served on all of a depot's slots in parallel;
-        (3) the tallest column, built in sequence.
-        """
-        cfg, lay = self.cfg, self.layout
-        handling = cfg.task.pick_time + cfg.task.place_time + self.block_z * cfg.task.lift_time_per_layer
-        per_block = lay.carry_dist.min(axis=0) / cfg.robot.max_speed + handling
-        work = per_block.sum() / self.n
-        only_here = lay.supply & (lay.supply.sum(axis=0) == 1)[None, :]
-        picks = max(self.n_blocks / cfg.site.n_depots, float(only_here.sum(axis=1).max()))
-        depot = picks * cfg.task.pick_time / cfg.site.depot_capacity
-        chain = np.bincount(self.block_column, weights=per_block).max()
-        return float(max(work, depot, chain))
+    def time_limit(self) -> float:
+        return float(self.state.time_limit)
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int | None = None) -> None:
         """Start a new episode: fresh world, robots at random free spots, faults drawn."""
         seeds = np.random.SeedSequence(seed).spawn(4)
         self.rng_init, self.rng_fault, self.rng_comm, self.rng_noise = (np.random.default_rng(x) for x in seeds)
-        cfg = self.cfg
-        n = self.n
-        for name, view in self.store.row(self.row).items():
-            view[...] = 0
-        self.time = 0.0
-        self.n_placed = 0
-        self.block_state[:] = np.where(self.structure.support < 0, BlockState.OPEN, BlockState.LOCKED)
-        self.block_owner = np.full(self.n_blocks, -1, dtype=np.int64)
-        self._stab_num = 0.0
-        self._stab_den = 0.0
-        self.bin_placed = np.zeros(cfg.obs.n_layer_bins)
-
-        self.status[:] = Status.IDLE
-        for name in ("task", "depot", "charger", "pose"):
-            getattr(self, name)[:] = -1
-        self.timer_end[:] = np.inf
-        self.battery[:] = cfg.robot.battery_capacity
-        self.mass[:] = cfg.robot.mass
-        self.gave_up = 0
-        self.sidestep_until[:] = -np.inf
-        self.side_sign[:] = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+        cfg, st, n = self.cfg, self.state, self.n
+        self.store.clear(self.row)
+        st.block_state[:] = np.where(self.structure.support < 0, BlockState.OPEN, BlockState.LOCKED)
+        st.battery[:] = st.battery_capacity
+        st.mass[:] = st.empty_mass
+        st.side_sign[:] = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
         self.paths: list[list[np.ndarray]] = [[] for _ in range(n)]
-        self.total_conflicts = 0
-        self.invalid_actions = 0
         self.depot_queue: list[list[int]] = [[] for _ in range(cfg.site.n_depots)]
         self.charger_queue: list[list[int]] = [[] for _ in range(cfg.site.n_chargers)]
-        self.pose_users = np.zeros(len(self.layout.poses), dtype=np.int64)
 
         self._build_world()
         self.faults: FaultSchedule = draw_schedule(cfg.faults, n, self.time_limit, self.rng_fault)
         self._fault_events = self.faults.events()
         self._fault_i = 0
         self._sync_next_fault()
-        self._next_broadcast = 0.0
         self._process_broadcasts()
         self._step_events = self._zero_events()
-        self._compute_offers()
-        self.refresh_mask()
-
-    def refresh_mask(self) -> None:
-        """Recompute the legal actions from the current state. Steps check actions against the
-        mask of the last reset or step (what the agents saw), so a caller that changes robot state
-        directly (a test, a scripted scenario) calls this before the next step."""
-        self.mask[:] = action_masks(self.store, [self.row])[0]
+        compute_offers(self.store, [self.row])
+        refresh_masks(self.store, [self.row])
 
     def _build_world(self) -> None:
         cfg = self.cfg
@@ -245,8 +167,8 @@ class Site:
             self.bodies.append(body)
         self.markers: dict[int, pymunk.Shape] = {}
         self.robot_bodies = RobotBodies(self.space, self.bodies)
-        self.pos[:] = positions
-        self.vel[:] = 0.0
+        self.state.pos[:] = positions
+        self.state.vel[:] = 0.0
     def _spawn_positions(self) -> np.ndarray:
         cfg = self.cfg
         hx, hy = self.layout.keepout
@@ -276,41 +198,8 @@ class Site:
 
     @property
     def needs_decision(self) -> np.ndarray:
-        return self.status == Status.IDLE
-
-    @property
-    def carrying(self) -> np.ndarray:
-        """(n,) bool: robots with a block on board."""
-        return self.carry
-
-    @property
-    def global_size(self) -> int:
-        return GLOBAL_HEAD + self.cfg.obs.n_layer_bins
-
-    def stability(self) -> float:
-        """Structural integrity score in [0, 1]: the share of the target's lateral bonds of placed
-        blocks whose neighbour is placed too (1 for an empty or fully interlocked structure)."""
-        return 1.0 if self._stab_den == 0 else self._stab_num / self._stab_den
-
-    def global_vector(self) -> np.ndarray:
-        """True global progress: placed share, stability, remaining share, active robots share,
-        elapsed share of the time limit, per-layer progress."""
-        out = np.zeros(GLOBAL_HEAD + len(self.bin_placed))
-        placed = self.n_placed / self.n_blocks
-        out[:GLOBAL_HEAD] = placed, self.stability(), 1.0 - placed, float((~DOWN[self.status]).mean()), self.time / self.time_limit
-        np.divide(self.bin_placed, self._bin_total, out=out[GLOBAL_HEAD:], where=self._bin_total > 0)
-        return out
-
-    # ------------------------------------------------------------------ masks and offers
-    def action_mask(self) -> np.ndarray:
-        """(n, K+3) bool: legal actions per robot."""
-        return action_masks(self.store, [self.row])[0]
-
-    def available_tasks(self) -> np.ndarray:
-        return np.flatnonzero(self.block_state == BlockState.OPEN)
-
-    def _compute_offers(self) -> None:
-        compute_offers(self.store, [self.row])
+        """(n,) bool: robots that choose an action now (idle ones)."""
+        return self.state.status == Status.IDLE
 
     # ------------------------------------------------------------------ step
     def _zero_events(self) -> dict[str, np.ndarray]:
@@ -318,23 +207,23 @@ class Site:
 
     def step(self, actions: np.ndarray) -> dict[str, np.ndarray]:
         """Apply one action per robot, advance to the next decision epoch, return event counters."""
-        return step_sites(self.store, [self.row], np.asarray(actions)[None])[0]
+        return step_sites(self.store, {self.row: self}, [self.row], np.asarray(actions)[None])[0]
 
     def begin_step(self, actions: np.ndarray, invalid: int) -> None:
         """First half of a step (see :func:`step_sites`): apply the actions, already made legal
         (``invalid`` of them were not and were replaced by a wait, recharge or continue)."""
         self._step_events = self._zero_events()
-        self._energy0 = self.energy.sum(axis=1)
+        self._energy0 = self.state.energy.sum(axis=1)
         self._placed0 = self.n_placed
         self._t0 = self.time
-        self.invalid_actions += invalid
+        self.state.invalid_actions[...] += invalid
         self._apply_actions(actions)
 
     def end_step(self) -> dict[str, np.ndarray]:
         """Second half of a step, after the physics advanced: the step's event counters."""
         ev = self._step_events
         ev["elapsed"][:] = self.time - self._t0
-        ev["energy"][:] = self.energy.sum(axis=1) - self._energy0
+        ev["energy"][:] = self.state.energy.sum(axis=1) - self._energy0
         ev["team_progress"][:] = (self.n_placed - self._placed0) / self.n_blocks
         return ev
 
@@ -344,68 +233,67 @@ class Site:
         for r in deciding:
             a = int(actions[r])
             if a < self.k:
-                claims.setdefault(int(self.offers[r, a]), []).append(int(r))
+                claims.setdefault(int(self.state.offers[r, a]), []).append(int(r))
             elif a == self.actions.wait:
-                self.status[r] = Status.WAITING
-                self.timer_end[r] = self.time + self.cfg.task.wait_time
+                self.state.status[r] = Status.WAITING
+                self.state.timer_end[r] = self.time + self.cfg.task.wait_time
             elif a == self.actions.recharge:
                 self._start_recharge(int(r))
         slot_of = {int(r): int(actions[r]) for r in deciding}
         for task, robots in claims.items():
             if self.cfg.decision.tie_break == "eta":
-                robots.sort(key=lambda r: (self.offer_eta[r, slot_of[r]], r))
+                robots.sort(key=lambda r: (self.state.offer_eta[r, slot_of[r]], r))
             winner, losers = robots[0], robots[1:]
             for r in losers:
                 self._step_events["conflicts"][r] += 1
-                self.total_conflicts += 1
-            self._claim(winner, task, int(self.offer_depot[winner, slot_of[winner]]))
+                self.state.conflicts[...] += 1
+            self._claim(winner, task, int(self.state.offer_depot[winner, slot_of[winner]]))
 
     def _claim(self, r: int, task: int, depot: int) -> None:
         lay = self.layout
-        self.block_state[task] = BlockState.CLAIMED
-        self.block_owner[task] = r
-        self.task[r] = task
-        self.depot[r] = depot
-        self.depot_load[depot] += 1
+        self.state.block_state[task] = BlockState.CLAIMED
+        self.state.block_owner[task] = r
+        self.state.task[r] = task
+        self.state.depot[r] = depot
+        self.state.depot_load[depot] += 1
         reach = np.flatnonzero(lay.pose_reach[task])
-        order = np.lexsort((lay.depot_pose_dist[depot, reach], self.pose_users[reach]))
-        self.pose[r] = reach[order[0]]
-        self.pose_users[self.pose[r]] += 1
+        order = np.lexsort((lay.depot_pose_dist[depot, reach], self.state.pose_users[reach]))
+        self.state.pose[r] = reach[order[0]]
+        self.state.pose_users[self.state.pose[r]] += 1
         self._drive(r, Status.TO_DEPOT, lay.depots[depot], SERVICE_RADIUS)
 
     def _start_recharge(self, r: int) -> None:
         lay = self.layout
-        dist = lay.path_lengths(self.pos[r], lay.chargers)[0]
-        typical = 0.5 * self.cfg.robot.battery_capacity / self.cfg.site.charge_power
-        cost = dist / self.cfg.robot.max_speed + self.charger_load * typical / self.cfg.site.charger_capacity
+        dist = lay.path_lengths(self.state.pos[r], lay.chargers)[0]
+        typical = 0.5 * self.state.battery_capacity[r] / self.cfg.site.charge_power
+        cost = dist / self.state.max_speed[r] + self.state.charger_load * typical / self.cfg.site.charger_capacity
         c = int(cost.argmin())
-        self.charger[r] = c
-        self.charger_load[c] += 1
+        self.state.charger[r] = c
+        self.state.charger_load[c] += 1
         self._drive(r, Status.TO_CHARGER, lay.chargers[c], SERVICE_RADIUS)
 
     def _drive(self, r: int, status: int, goal: np.ndarray, radius: float) -> None:
         """Send robot ``r`` along the shortest path to ``goal``; it arrives within ``radius``."""
-        self.status[r] = status
-        self.paths[r] = self.layout.path(self.pos[r].copy(), np.asarray(goal, dtype=float))
-        self.goal[r] = goal
-        self.goal_radius[r] = radius
+        self.state.status[r] = status
+        self.paths[r] = self.layout.path(self.state.pos[r].copy(), np.asarray(goal, dtype=float))
+        self.state.goal[r] = goal
+        self.state.goal_radius[r] = radius
         self._set_waypoint(r)
-        self.stall_time[r] = 0.0
-        self.pose_stall[r] = 0.0
-        self.errand_stall[r] = 0.0
+        self.state.stall_time[r] = 0.0
+        self.state.pose_stall[r] = 0.0
+        self.state.errand_stall[r] = 0.0
 
     def _set_waypoint(self, r: int) -> None:
         path = self.paths[r]
-        self.waypoint[r] = path[0]
-        self.waypoint_rest[r] = sum(float(np.linalg.norm(b - a)) for a, b in zip(path, path[1:]))
-        self.has_more[r] = len(path) > 1
-
+        self.state.waypoint[r] = path[0]
+        self.state.waypoint_rest[r] = sum(float(np.linalg.norm(b - a)) for a, b in zip(path, path[1:]))
+        self.state.has_more[r] = len(path) > 1
 
     # ------------------------------------------------------------------ called by physics.advance
     def physics_step(self, cmd: np.ndarray, h: float) -> None:
         """Command the robots' velocities (n, 2), step this site's pymunk world by ``h`` seconds
         and read back where the robots are and how fast they go."""
-        self.robot_bodies.step(cmd, h, self.pos, self.vel)
+        self.robot_bodies.step(cmd, h, self.state.pos, self.state.vel)
 
     def next_waypoint(self, r: int) -> None:
         """Robot ``r`` passed its intermediate waypoint: head for the next one."""
@@ -422,45 +310,45 @@ class Site:
 
     def check_battery(self) -> None:
         """Clamp batteries to [0, capacity]; a robot whose battery ran out is dead."""
-        np.clip(self.battery, 0.0, self.cfg.robot.battery_capacity, out=self.battery)
-        for r in np.flatnonzero((self.battery <= 0.0) & ~DOWN[self.status]):
+        np.clip(self.state.battery, 0.0, self.state.battery_capacity, out=self.state.battery)
+        for r in np.flatnonzero((self.state.battery <= 0.0) & ~DOWN[self.state.status]):
             self._take_down(int(r), Status.DEAD)
 
     def _give_up(self, r: int) -> None:
         self._abandon(r, Status.IDLE)
-        self.gave_up += 1
+        self.state.gave_up[...] += 1
 
     def _abandon(self, r: int, status: int) -> None:
         """Drop whatever the robot was doing (its task reopens, its charger slot frees) and stop."""
         self._release_task(r)
-        if self.charger[r] >= 0:
+        if self.state.charger[r] >= 0:
             self._leave_charger(r)
         self._stop(r, status)
-        self.timer_end[r] = np.inf
+        self.state.timer_end[r] = np.inf
 
     def _arrive(self, r: int) -> None:
-        st = self.status[r]
+        st = self.state.status[r]
         if st == Status.TO_DEPOT:
-            self._join_queue(r, self.depot_queue[self.depot[r]], Status.QUEUE_DEPOT)
-            self._serve_depot(int(self.depot[r]))
+            self._join_queue(r, self.depot_queue[self.state.depot[r]], Status.QUEUE_DEPOT)
+            self._serve_depot(int(self.state.depot[r]))
         elif st == Status.TO_CHARGER:
-            self._join_queue(r, self.charger_queue[self.charger[r]], Status.QUEUE_CHARGER)
-            self._serve_charger(int(self.charger[r]))
+            self._join_queue(r, self.charger_queue[self.state.charger[r]], Status.QUEUE_CHARGER)
+            self._serve_charger(int(self.state.charger[r]))
         else:
             self._stop(r, Status.PLACING)
             task = self.cfg.task
-            t = self.task[r]
-            self.timer_end[r] = self.time + task.place_time + self.block_z[t] * task.lift_time_per_layer
-            lift = self.lift_energy[t]
-            self.energy[r, 2] += lift
-            self.battery[r] -= lift
-            if self.battery[r] <= 0.0:
+            t = self.state.task[r]
+            self.state.timer_end[r] = self.time + task.place_time + self.scenario.block_z[t] * task.lift_time_per_layer
+            lift = self.state.lift_energy[t]
+            self.state.energy[r, 2] += lift
+            self.state.battery[r] -= lift
+            if self.state.battery[r] <= 0.0:
                 self.check_battery()
 
     def _stop(self, r: int, status: int) -> None:
-        self.status[r] = status
+        self.state.status[r] = status
         self.paths[r] = []
-        self.vel[r] = 0.0
+        self.state.vel[r] = 0.0
         self.bodies[r].velocity = (0.0, 0.0)
 
     def _join_queue(self, r: int, queue: list[int], status: int) -> None:
@@ -469,69 +357,69 @@ class Site:
 
     def _serve_depot(self, d: int) -> None:
         for r in self.depot_queue[d][: self.cfg.site.depot_capacity]:
-            if self.status[r] == Status.QUEUE_DEPOT:
-                self.status[r] = Status.PICKING
-                self.timer_end[r] = self.time + self.cfg.task.pick_time
+            if self.state.status[r] == Status.QUEUE_DEPOT:
+                self.state.status[r] = Status.PICKING
+                self.state.timer_end[r] = self.time + self.cfg.task.pick_time
 
     def _serve_charger(self, c: int) -> None:
         cfg = self.cfg
         for r in self.charger_queue[c][: cfg.site.charger_capacity]:
-            if self.status[r] == Status.QUEUE_CHARGER:
-                self.status[r] = Status.CHARGING
+            if self.state.status[r] == Status.QUEUE_CHARGER:
+                self.state.status[r] = Status.CHARGING
                 rate = cfg.site.charge_power - cfg.energy.idle_power
-                self.timer_end[r] = self.time + (cfg.robot.battery_capacity - self.battery[r]) / rate
+                self.state.timer_end[r] = self.time + (self.state.battery_capacity[r] - self.state.battery[r]) / rate
 
     def process_timers(self) -> None:
         """Fire what is due now: faults, broadcasts, and the timers of timed phases."""
         self._process_faults()
         self._process_broadcasts()
-        due = np.flatnonzero(self.timer_end <= self.time + _EPS)
+        due = np.flatnonzero(self.state.timer_end <= self.time + _EPS)
         for r in due:
             r = int(r)
-            self.timer_end[r] = np.inf
-            st = self.status[r]
+            self.state.timer_end[r] = np.inf
+            st = self.state.status[r]
             if st == Status.PICKING:
                 self._finish_pick(r)
             elif st == Status.PLACING:
                 self._finish_place(r)
             elif st == Status.CHARGING:
                 self._leave_charger(r)
-                self.battery[r] = self.cfg.robot.battery_capacity
-                self.status[r] = Status.IDLE
+                self.state.battery[r] = self.state.battery_capacity[r]
+                self.state.status[r] = Status.IDLE
             elif st == Status.WAITING:
-                self.status[r] = Status.IDLE
+                self.state.status[r] = Status.IDLE
 
     def _finish_pick(self, r: int) -> None:
-        d = int(self.depot[r])
+        d = int(self.state.depot[r])
         self.depot_queue[d].remove(r)
-        self.depot_load[d] -= 1
-        self.depot[r] = -1
-        self.block_state[self.task[r]] = BlockState.CARRIED
-        self._drive(r, Status.TO_SITE, self.layout.poses[self.pose[r]], 2 * self.cfg.physics.arrive_radius)
-        self.carry[r] = True
-        self.mass[r] += self.structure.block_mass
+        self.state.depot_load[d] -= 1
+        self.state.depot[r] = -1
+        self.state.block_state[self.state.task[r]] = BlockState.CARRIED
+        self._drive(r, Status.TO_SITE, self.layout.poses[self.state.pose[r]], 2 * self.cfg.physics.arrive_radius)
+        self.state.carry[r] = True
+        self.state.mass[r] += self.state.block_mass[self.state.task[r]]
         self._serve_depot(d)
 
     def _finish_place(self, r: int) -> None:
-        t = int(self.task[r])
-        self.block_state[t] = BlockState.PLACED
-        self.n_placed += 1
-        self.bin_placed[self._layer_bin[t]] += 1
-        col = self.block_column[t]
-        self.column_top[col] = self.layout.block_height[t]
-        placed_nb = sum(1 for j in self.neighbours[t] if self.block_state[j] == BlockState.PLACED)
-        self._stab_num += 2 * placed_nb
-        self._stab_den += len(self.neighbours[t])
-        up = self.above[t]
+        st, sc = self.state, self.scenario
+        t = int(st.task[r])
+        st.block_state[t] = BlockState.PLACED
+        st.placed[...] += 1
+        st.bin_placed[sc.layer_bin[t]] += 1
+        st.column_top[sc.block_column[t]] = self.layout.block_height[t]
+        placed_nb = sum(1 for j in sc.neighbours[t] if st.block_state[j] == BlockState.PLACED)
+        st.stab_num[...] += 2 * placed_nb
+        st.stab_den[...] += len(sc.neighbours[t])
+        up = sc.above[t]
         if up >= 0:
-            self.block_state[up] = BlockState.OPEN
-        if self.block_z[t] == 0:
+            st.block_state[up] = BlockState.OPEN
+        if sc.block_z[t] == 0:
             self._add_block_shape(t)
         self._step_events["tasks_completed"][r] += 1
         self._step_events["progress"][r] += 1.0 / self.n_blocks
-        self.pose_users[self.pose[r]] -= 1
+        self.state.pose_users[self.state.pose[r]] -= 1
         self._unload(r)
-        self.status[r] = Status.IDLE
+        self.state.status[r] = Status.IDLE
 
     def _add_block_shape(self, t: int) -> None:
         half = self.structure.block_size / 2
@@ -541,39 +429,39 @@ class Site:
         self.space.add(box)
 
     def _leave_charger(self, r: int) -> None:
-        c = int(self.charger[r])
+        c = int(self.state.charger[r])
         if r in self.charger_queue[c]:
             self.charger_queue[c].remove(r)
-        self.charger_load[c] -= 1
-        self.charger[r] = -1
+        self.state.charger_load[c] -= 1
+        self.state.charger[r] = -1
         self._serve_charger(c)
 
     def _unload(self, r: int) -> None:
-        self.task[r] = -1
-        self.pose[r] = -1
-        self.carry[r] = False
-        self.mass[r] = self.cfg.robot.mass
+        self.state.task[r] = -1
+        self.state.pose[r] = -1
+        self.state.carry[r] = False
+        self.state.mass[r] = self.state.empty_mass[r]
 
     def _release_task(self, r: int) -> None:
         """Give a robot's task back: the block (dropped or never fetched) is open again."""
-        t = int(self.task[r])
+        t = int(self.state.task[r])
         if t < 0:
             return
-        self.block_state[t] = BlockState.OPEN
-        self.block_owner[t] = -1
-        self.pose_users[self.pose[r]] -= 1
+        self.state.block_state[t] = BlockState.OPEN
+        self.state.block_owner[t] = -1
+        self.state.pose_users[self.state.pose[r]] -= 1
         self._unload(r)
-        d = int(self.depot[r])
+        d = int(self.state.depot[r])
         if d >= 0:
             if r in self.depot_queue[d]:
                 self.depot_queue[d].remove(r)
-            self.depot_load[d] -= 1
-            self.depot[r] = -1
+            self.state.depot_load[d] -= 1
+            self.state.depot[r] = -1
             self._serve_depot(d)
 
     def _take_down(self, r: int, status: int) -> None:
-        if DOWN[self.status[r]]:  # a robot under repair that now fails for good
-            self.status[r] = max(self.status[r], status)
+        if DOWN[self.state.status[r]]:  # a robot under repair that now fails for good
+            self.state.status[r] = max(self.state.status[r], status)
             return
         self._abandon(r, status)
         self._freeze(r)
@@ -584,7 +472,7 @@ class Site:
         body = self.bodies[r]
         shape = next(iter(body.shapes))
         self.space.remove(body, shape)
-        marker = pymunk.Circle(self.space.static_body, self.cfg.robot.radius, offset=tuple(self.pos[r]))
+        marker = pymunk.Circle(self.space.static_body, self.cfg.robot.radius, offset=tuple(self.state.pos[r]))
         marker.friction = 0.0
         self.space.add(marker)
         self.markers[r] = marker
@@ -593,7 +481,7 @@ class Site:
     def _unfreeze(self, r: int) -> None:
         self.space.remove(self.markers.pop(r))
         body = self.bodies[r]
-        body.position = tuple(self.pos[r])
+        body.position = tuple(self.state.pos[r])
         body.velocity = (0.0, 0.0)
         self.space.add(body, *body.shapes)
         self.robot_bodies.refresh()
@@ -602,55 +490,56 @@ class Site:
         while self._fault_i < len(self._fault_events) and self._fault_events[self._fault_i][0] <= self.time + _EPS:
             _, r, kind = self._fault_events[self._fault_i]
             self._fault_i += 1
-            if self.status[r] == Status.DEAD:
+            if self.state.status[r] == Status.DEAD:
                 continue
             if kind == "repair":
-                if self.status[r] == Status.FAILED:
+                if self.state.status[r] == Status.FAILED:
                     self._unfreeze(r)
-                    self.status[r] = Status.IDLE
+                    self.state.status[r] = Status.IDLE
             else:
                 self._take_down(r, Status.DEAD if kind == "die" else Status.FAILED)
         self._sync_next_fault()
 
     def _sync_next_fault(self) -> None:
         events, i = self._fault_events, self._fault_i
-        self.store.next_fault[self.row] = events[i][0] if i < len(events) else np.inf
+        self.state.next_fault[...] = events[i][0] if i < len(events) else np.inf
 
     def _process_broadcasts(self) -> None:
-        while self._next_broadcast <= self.time + _EPS:
+        """Broadcast the true global progress to every robot that hears it, as often as is due."""
+        st = self.state
+        while st.next_broadcast <= self.time + _EPS:
             heard = self.rng_comm.random(self.n) >= self.cfg.faults.comm_dropout
-            heard &= ~DOWN[self.status]
-            if self._next_broadcast == 0.0:
+            heard &= ~DOWN[st.status]
+            if st.next_broadcast == 0.0:
                 heard[:] = True
-            vec = self.global_vector()
-            self.snapshot[heard] = vec
-            self.snapshot_time[heard] = self.time
-            self._next_broadcast += self.cfg.obs.broadcast_period
+            st.snapshot[heard] = global_vectors(self.store, [self.row])[0]
+            st.snapshot_time[heard] = self.time
+            st.next_broadcast[...] += self.cfg.obs.broadcast_period
 
     # ------------------------------------------------------------------ metrics
     def block_counts(self) -> dict[str, int]:
         """Blocks per state: placed, open (unplaced and not on a robot), in_transit."""
-        placed = int((self.block_state == BlockState.PLACED).sum())
-        transit = int((self.block_state == BlockState.CARRIED).sum())
+        placed = int((self.state.block_state == BlockState.PLACED).sum())
+        transit = int((self.state.block_state == BlockState.CARRIED).sum())
         return {"placed": placed, "open": self.n_blocks - placed - transit, "in_transit": transit}
 
     def episode_metrics(self) -> dict[str, float]:
         """Episode-level figures so far (TCT only meaningful when the structure is complete)."""
-        work_time, idle_time, down_time = self.phase_time.T
+        work_time, idle_time, down_time = self.state.phase_time.T
         alive_time = np.maximum(self.time - down_time, _EPS)
         return {
             "time": self.time,
             "success": float(self.terminated),
             "tct": self.time if self.terminated else float("nan"),
-            "energy": float(self.energy.sum()),
-            "energy_motion": float(self.energy[:, 0].sum()),
-            "energy_idle": float(self.energy[:, 1].sum()),
-            "energy_lift": float(self.energy[:, 2].sum()),
+            "energy": float(self.state.energy.sum()),
+            "energy_motion": float(self.state.energy[:, 0].sum()),
+            "energy_idle": float(self.state.energy[:, 1].sum()),
+            "energy_lift": float(self.state.energy[:, 2].sum()),
             "blocks_placed": float(self.n_placed),
             "blocks_total": float(self.n_blocks),
-            "conflicts": float(self.total_conflicts),
-            "invalid_actions": float(self.invalid_actions),
-            "gave_up": float(self.gave_up),
+            "conflicts": float(self.state.conflicts),
+            "invalid_actions": float(self.state.invalid_actions),
+            "gave_up": float(self.state.gave_up),
             "utilization": float((work_time / alive_time).mean()),
             "idle_fraction": float((idle_time / alive_time).mean()),
             "downtime_share": float((down_time / max(self.time, _EPS)).mean()),

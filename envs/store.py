@@ -1,90 +1,72 @@
-"""The dynamic state of B sites in shared arrays: each site's state is one row of (B, ...) arrays.
+"""The state of B sites of one scenario in shared arrays: each site's state is one row of them.
 
-A :class:`~arl.envs.site.Site` holds views of its row, so its per-robot event logic (claims,
-arrivals, timers, faults) reads and writes the shared arrays in place, while the physics between
-decision epochs (:func:`arl.envs.physics.advance`), the action masks and the observations run as
-one vectorized pass over all B sites. Site code must therefore write these arrays in place
-(``a[...] = x``), never rebind them.
+A :class:`SiteStore` is a :class:`~arl.envs.state.SiteState` whose fields carry a leading site
+axis: ``store.battery`` is ``(B, n_robots)``. A :class:`~arl.envs.site.Site` holds the views of
+its row (``store.row(b)``), so its per-robot event logic (claims, arrivals, timers, faults) reads
+and writes the shared arrays in place, while the physics between decision epochs
+(:func:`arl.envs.physics.advance`), the offers, the action masks and the observations run as one
+vectorized pass over all B sites. The store holds arrays and the scenario's static part only; it
+knows nothing of the Site objects.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
-from .codes import ActionLayout
+from .codes import DOWN
 from .config import SiteConfig
-from .layout import SiteLayout, build_layout
+from .scenario import Scenario
+from .state import GLOBAL_HEAD, STATE_FIELDS, SiteState
 from .structure import Structure
 
-if TYPE_CHECKING:
-    from .site import Site
-
-GLOBAL_HEAD = 5  # placed share, stability, remaining share, active share, elapsed share
+__all__ = ["GLOBAL_HEAD", "SiteStore", "global_vectors"]
 
 
-def state_fields(cfg: SiteConfig, structure: Structure) -> dict[str, tuple[tuple[int, ...], type]]:
-    """Per-site shape and dtype of every array of a site's dynamic state."""
-    n, k = cfg.n_robots, cfg.decision.n_candidates
-    n_columns = len({(x, y) for x, y, _ in structure.cells.tolist()})
-    f, i, b = np.float64, np.int64, np.bool_
-    robot = {name: ((n,), f) for name in (
-        "timer_end", "battery", "mass", "goal_radius", "waypoint_rest", "stall_time", "pose_stall", "errand_stall",
-        "sidestep_until", "side_sign", "snapshot_time",
-    )}
-    robot |= {name: ((n,), i) for name in ("status", "task", "depot", "charger", "pose")}
-    robot |= {name: ((n, 2), f) for name in ("pos", "vel", "goal", "waypoint")}
-    robot |= {
-        "carry": ((n,), b),
-        "has_more": ((n,), b),
-        "energy": ((n, 3), f),  # motion, idle, lift (J)
-        "phase_time": ((n, 3), f),  # seconds working (on a task), idling (waiting), down
-        "snapshot": ((n, GLOBAL_HEAD + cfg.obs.n_layer_bins), f),  # last global broadcast heard
-        "offers": ((n, k), i),
-        "offer_depot": ((n, k), i),
-        "offer_eta": ((n, k), f),
-        "offer_valid": ((n, k), b),
-        "offer_contention": ((n, k), f),
-        "mask": ((n, ActionLayout(k).n), b),
-    }
-    site = {
-        "block_state": ((structure.n_blocks,), i),
-        "column_top": ((n_columns,), f),
-        "depot_load": ((cfg.site.n_depots,), i),
-        "charger_load": ((cfg.site.n_chargers,), i),
-        "clock": ((), f),
-        "time_limit": ((), f),
-        "placed": ((), i),
-        "next_broadcast": ((), f),
-        "next_fault": ((), f),
-    }
-    return robot | site
+@dataclass(frozen=True, init=False, eq=False, repr=False)
+class SiteStore(SiteState):
+    """Every state field as one ``(n_sites, *shape)`` array, plus the scenario they belong to."""
 
-
-class SiteStore:
-    """Shared state arrays of ``n_sites`` sites of one scenario, plus its static geometry (layout,
-    block layers and columns, lifting energies)."""
+    scenario: Scenario
+    n_sites: int
 
     def __init__(self, cfg: SiteConfig, structure: Structure, n_sites: int) -> None:
-        self.cfg = cfg
-        self.structure = structure
-        self.layout: SiteLayout = build_layout(cfg, structure)
-        self.actions = ActionLayout(cfg.decision.n_candidates)
-        self.block_z = structure.cells[:, 2].copy()
-        columns: dict[tuple[int, int], int] = {}
-        self.block_column = np.array([columns.setdefault((x, y), len(columns)) for x, y, _ in structure.cells.tolist()])
-        self.column_xy = np.zeros((len(columns), 2))
-        self.column_xy[self.block_column] = self.layout.block_xy
-        # lifting a block raises its centre of mass from the ground to its place: m g (z + 1/2) b
-        centre = self.layout.block_height - structure.block_size / 2
-        self.lift_energy = structure.block_mass * cfg.energy.gravity * centre / cfg.energy.lift_efficiency
-        self.n_sites = n_sites
-        self.fields = state_fields(cfg, structure)
-        for name, (shape, dtype) in self.fields.items():
-            setattr(self, name, np.zeros((n_sites, *shape), dtype=dtype))
-        self.sites: list[Site | None] = [None] * n_sites
+        scenario = Scenario(cfg, structure)
+        object.__setattr__(self, "scenario", scenario)
+        object.__setattr__(self, "n_sites", n_sites)
+        for f in STATE_FIELDS:
+            shape = (n_sites, *scenario.dims.shape(f.spec.axes))
+            object.__setattr__(self, f.name, np.full(shape, f.spec.fill, dtype=f.dtype))
+        for f in STATE_FIELDS:
+            if not f.spec.reset:
+                getattr(self, f.name)[...] = scenario.parameters[f.name]
 
-    def row(self, b: int) -> dict[str, np.ndarray]:
-        """Views of site ``b``'s row of every array with a per-robot or per-site array shape."""
-        return {name: getattr(self, name)[b] for name, (shape, _) in self.fields.items() if shape}
+    def row(self, b: int) -> SiteState:
+        """Views of site ``b``'s row of every array (0-d views for per-site scalars)."""
+        return SiteState(**{f.name: getattr(self, f.name)[b, ...] for f in STATE_FIELDS})
+
+    def clear(self, b: int) -> None:
+        """Set every per-episode field of site ``b`` to its start value; parameters stay."""
+        for f in STATE_FIELDS:
+            if f.spec.reset:
+                getattr(self, f.name)[b, ...] = f.spec.fill
+
+
+def global_vectors(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarray:
+    """(len(rows), GLOBAL_HEAD + bins) true global progress of the sites at ``rows``: placed
+    share, stability, remaining share, share of robots up, elapsed share of the time limit, then
+    the placed share of each layer bin."""
+    rows = np.asarray(rows, dtype=np.int64)
+    sc = store.scenario
+    out = np.zeros((len(rows), sc.dims.broadcast))
+    placed = store.placed[rows] / sc.n_blocks
+    den = store.stab_den[rows]
+    out[:, 0] = placed
+    out[:, 1] = np.divide(store.stab_num[rows], den, out=np.ones(len(rows)), where=den != 0)
+    out[:, 2] = 1.0 - placed
+    out[:, 3] = (~DOWN[store.status[rows]]).mean(axis=1)
+    out[:, 4] = store.clock[rows] / store.time_limit[rows]
+    np.divide(store.bin_placed[rows], sc.bin_total, out=out[:, GLOBAL_HEAD:], where=sc.bin_total > 0)
+    return out

@@ -1,0 +1,94 @@
+"""The static part of a scenario, computed once and shared by every site of a store.
+
+Geometry and tables that depend only on the config and the structure, never on the episode:
+the layout (depots, chargers, poses, path tables), block layers, columns, supports and lateral
+neighbours, layer bins, lifting heights, the state's array sizes, the default robot and block
+parameters, and the episode time limit derived from them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .codes import ActionLayout
+from .config import SiteConfig
+from .layout import SiteLayout, build_layout
+from .state import GLOBAL_HEAD, Dims
+from .structure import Structure
+
+
+class Scenario:
+    """One scenario's static geometry and default parameters."""
+
+    def __init__(self, cfg: SiteConfig, structure: Structure) -> None:
+        self.cfg = cfg
+        self.structure = structure
+        self.layout: SiteLayout = build_layout(cfg, structure)
+        self.actions = ActionLayout(cfg.decision.n_candidates)
+        self.n_robots = cfg.n_robots
+        self.n_blocks = structure.n_blocks
+        cells = structure.cells.tolist()
+        self.block_z: np.ndarray = structure.cells[:, 2].copy()  # (n_blocks,) layer of each block
+        columns: dict[tuple[int, int], int] = {}
+        self.block_column = np.array([columns.setdefault((x, y), len(columns)) for x, y, _ in cells])  # (n_blocks,)
+        self.column_xy = np.zeros((len(columns), 2))  # (n_columns, 2) column centres (m)
+        self.column_xy[self.block_column] = self.layout.block_xy
+        self.above = np.full(self.n_blocks, -1, dtype=np.int64)  # (n_blocks,) block resting on it; -1 none
+        has_support = structure.support >= 0
+        self.above[structure.support[has_support]] = np.flatnonzero(has_support)
+        index = {tuple(c): i for i, c in enumerate(cells)}
+        self.neighbours: list[list[int]] = [  # lateral neighbours of each block in the target
+            [index[n] for n in ((x + 1, y, z), (x - 1, y, z), (x, y + 1, z), (x, y - 1, z)) if n in index]
+            for x, y, z in cells
+        ]
+        bins = cfg.obs.n_layer_bins
+        self.layer_bin = np.minimum(self.block_z, bins - 1)  # (n_blocks,) layers beyond the bins merge into the last
+        self.bin_total = np.bincount(self.layer_bin, minlength=bins).astype(float)  # (bins,) blocks per bin
+        # lifting a block raises its centre of mass from the ground to its place: (z + 1/2) b
+        self.lift_height = self.layout.block_height - structure.block_size / 2  # (n_blocks,) (m)
+        self.dims = Dims(
+            robots=cfg.n_robots, slots=self.actions.k, actions=self.actions.n, blocks=self.n_blocks,
+            columns=len(columns), depots=cfg.site.n_depots, chargers=cfg.site.n_chargers,
+            poses=len(self.layout.poses), bins=bins, broadcast=GLOBAL_HEAD + bins,
+        )
+        self.parameters = self._default_parameters()
+        limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
+        self.parameters["time_limit"] = np.array(float(limit))
+
+    def _default_parameters(self) -> dict[str, np.ndarray]:
+        """Value of every parameter field of the state (``reset=False``) but the time limit: the
+        config's robot, energy and structure numbers for every robot and block."""
+        cfg, n, nb = self.cfg, self.n_robots, self.n_blocks
+        robot, energy = cfg.robot, cfg.energy
+        block_mass = np.full(nb, self.structure.block_mass)
+        return {
+            "max_speed": np.full(n, robot.max_speed),
+            "max_accel": np.full(n, robot.max_accel),
+            "battery_capacity": np.full(n, robot.battery_capacity),
+            "payload_limit": np.full(n, self.structure.block_mass),
+            "drive_efficiency": np.full(n, energy.drive_efficiency),
+            "empty_mass": np.full(n, robot.mass),
+            "block_type": np.zeros(nb, dtype=np.int64),
+            "block_mass": block_mass,
+            "lift_energy": block_mass * energy.gravity * self.lift_height / energy.lift_efficiency,
+        }
+
+    def completion_lower_bound(self) -> float:
+        """A simple lower bound on completion time (s), used to fix the episode time limit.
+
+        The largest of: (1) total per-block work -- shortest carry from a depot that stocks the
+        block, at the fastest robot's speed, picking, placing and lifting -- shared perfectly among
+        all robots; (2) depot throughput: all picks spread evenly over the depots, or the picks only
+        one depot stocks, whichever is larger, served on all of a depot's slots in parallel; (3)
+        the tallest column, built in sequence.
+        """
+        cfg, lay = self.cfg, self.layout
+        speed = self.parameters["max_speed"].max()
+        handling = cfg.task.pick_time + cfg.task.place_time + self.block_z * cfg.task.lift_time_per_layer
+        per_block = lay.carry_dist.min(axis=0) / speed + handling
+        work = per_block.sum() / self.n_robots
+        only_here = lay.supply & (lay.supply.sum(axis=0) == 1)[None, :]
+        picks = max(self.n_blocks / cfg.site.n_depots, float(only_here.sum(axis=1).max()))
+        depot = picks * cfg.task.pick_time / cfg.site.depot_capacity
+        chain = np.bincount(self.block_column, weights=per_block).max()
+        return float(max(work, depot, chain))
