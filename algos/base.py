@@ -2,8 +2,9 @@
 
 A policy sees one :class:`DecisionContext` per decision epoch of one site and returns one action
 per robot through the env's action space and mask, so every method is evaluated on equal terms.
-Rule-based baselines may read the site's public state (offers, their estimates, batteries); each
-documents exactly what it uses. The shared battery rule keeps that part identical across them.
+The context is a read-only snapshot (frozen, with non-writeable arrays), never the live site:
+it holds what the methods are documented to use and nothing else. The shared battery rule keeps
+that part identical across the rule-based baselines.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..envs.codes import ActionLayout, BlockState
+from ..envs.core import Transition
 from ..envs.site import Site
 
 
@@ -23,13 +26,56 @@ class BatteryRuleConfig:
     recharge_below: float = field(default=0.2, metadata={"range": (0.0, 1.0)})  # go recharge below this battery share
 
 
-@dataclass
+@dataclass(frozen=True, slots=True, eq=False)
 class DecisionContext:
-    """What a policy may look at in one decision epoch."""
+    """What a policy may look at in one decision epoch of one site (units and meanings of the
+    state fields in :mod:`arl.envs.state`). Arrays are read-only copies: writing to one raises."""
 
-    site: Site  # read-only: the simulator state after the last step
+    n_robots: int
+    actions: ActionLayout  # the action layout: offer slots 0..k-1, then wait, recharge, cont
+    time: float  # simulated seconds since reset
+    comm_dropout: float  # probability that one message (a broadcast, a plan, a bid) is lost
     observation: np.ndarray  # (n, obs_size) float32, what a learned agent sees
-    action_mask: np.ndarray  # (n, n_actions) bool
+    action_mask: np.ndarray  # (n, n_actions) bool: legal actions
+    needs_decision: np.ndarray  # (n,) bool: robots that choose now (all others may only continue)
+    status: np.ndarray  # (n,) int: codes.Status
+    pos: np.ndarray  # (n, 2) positions (m)
+    battery: np.ndarray  # (n,) energy left (J)
+    battery_capacity: np.ndarray  # (n,) usable battery energy (J)
+    offers: np.ndarray  # (n, k) int: the block offered in each slot, -1 empty
+    offer_eta: np.ndarray  # (n, k) estimated completion time of each offer (s)
+    offer_valid: np.ndarray  # (n, k) bool: the battery covers the offer and the way to a charger after it
+    block_state: np.ndarray  # (n_blocks,) int: codes.BlockState
+    task_queue: np.ndarray  # open blocks, highest priority first (lower layers, then row-major order)
+
+
+def _frozen(x: np.ndarray) -> np.ndarray:
+    out = np.array(x)
+    out.flags.writeable = False
+    return out
+
+
+def decision_context(site: Site, tr: Transition) -> DecisionContext:
+    """The read-only context of ``site`` after the reset or step that returned ``tr``."""
+    st = site.state
+    return DecisionContext(
+        n_robots=site.n,
+        actions=site.actions,
+        time=site.time,
+        comm_dropout=site.cfg.faults.comm_dropout,
+        observation=_frozen(tr.observation),
+        action_mask=_frozen(tr.action_mask),
+        needs_decision=_frozen(site.needs_decision),
+        status=_frozen(st.status),
+        pos=_frozen(st.pos),
+        battery=_frozen(st.battery),
+        battery_capacity=_frozen(st.battery_capacity),
+        offers=_frozen(st.offers),
+        offer_eta=_frozen(st.offer_eta),
+        offer_valid=_frozen(st.offer_valid),
+        block_state=_frozen(st.block_state),
+        task_queue=_frozen(np.flatnonzero(st.block_state == BlockState.OPEN)),
+    )
 
 
 class Policy(ABC):
@@ -38,8 +84,8 @@ class Policy(ABC):
     learns: bool = False  # trained from experience (needs a checkpoint to evaluate)
     needs_state: bool = False  # uses the global state (centralized)
 
-    def reset(self, site: Site, seed: int) -> None:
-        """Called at the start of every episode with the episode's seed."""
+    def reset(self, seed: int) -> None:
+        """Called at the start of every episode with the policy's seed for it."""
 
     @abstractmethod
     def act(self, ctx: DecisionContext) -> np.ndarray:
@@ -54,25 +100,24 @@ def default_actions(ctx: DecisionContext, recharge_below: float) -> np.ndarray:
     """Every robot's action when it takes no task: ``continue`` when busy; for a deciding robot,
     ``recharge`` when its battery is below ``recharge_below`` of capacity or no slot is valid,
     else ``wait`` (falling back to whichever of the two is legal)."""
-    site, mask = ctx.site, ctx.action_mask
-    actions = np.full(site.n, site.actions.cont, dtype=np.int64)
-    deciding = site.needs_decision
-    low = site.battery < recharge_below * site.cfg.robot.battery_capacity
-    no_task = ~mask[:, : site.k].any(axis=1)
-    want_charge = (low | no_task) & mask[:, site.actions.recharge]
-    choice = np.where(want_charge | ~mask[:, site.actions.wait], site.actions.recharge, site.actions.wait)
-    actions[deciding] = choice[deciding]
+    act, mask = ctx.actions, ctx.action_mask
+    actions = np.full(ctx.n_robots, act.cont, dtype=np.int64)
+    low = ctx.battery < recharge_below * ctx.battery_capacity
+    no_task = ~mask[:, : act.k].any(axis=1)
+    want_charge = (low | no_task) & mask[:, act.recharge]
+    choice = np.where(want_charge | ~mask[:, act.wait], act.recharge, act.wait)
+    actions[ctx.needs_decision] = choice[ctx.needs_decision]
     return actions
 
 
 def takes_tasks(ctx: DecisionContext, recharge_below: float) -> np.ndarray:
     """Deciding robots that should be given a task: some slot is valid and the battery is fine."""
-    site, mask = ctx.site, ctx.action_mask
-    low = site.battery < recharge_below * site.cfg.robot.battery_capacity
-    return site.needs_decision & mask[:, : site.k].any(axis=1) & ~(low & mask[:, site.actions.recharge])
+    act, mask = ctx.actions, ctx.action_mask
+    low = ctx.battery < recharge_below * ctx.battery_capacity
+    return ctx.needs_decision & mask[:, : act.k].any(axis=1) & ~(low & mask[:, act.recharge])
 
 
-def slot_of(site: Site, robot: int, task: int) -> int:
+def slot_of(ctx: DecisionContext, robot: int, task: int) -> int:
     """The candidate slot in which ``task`` is offered to ``robot`` (-1 if it is not)."""
-    hits = np.flatnonzero(site.offers[robot] == task)
+    hits = np.flatnonzero(ctx.offers[robot] == task)
     return int(hits[0]) if hits.size else -1

@@ -47,6 +47,6 @@ class LearnedPolicy(Policy):
 
     @torch.no_grad()
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        values = self.net(torch.from_numpy(ctx.observation))
-        values = values.masked_fill(~torch.from_numpy(ctx.action_mask), -torch.inf)
+        values = self.net(torch.tensor(ctx.observation))  # copies: the context's arrays are read-only
+        values = values.masked_fill(~torch.tensor(ctx.action_mask), -torch.inf)
         return values.argmax(-1).numpy()

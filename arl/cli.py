@@ -30,7 +30,7 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 from torchrl.record.loggers import CSVLogger
 
-from .algos.base import DecisionContext
+from .algos.base import decision_context
 from .envs.config import SCENARIO_DIR, ConfigError, FaultConfig, SiteConfig, load_scenario
 from .envs.core import EnvCore
 from .envs.render import write_episode_gif
@@ -258,10 +258,8 @@ def run_job(job: Job) -> None:
         name, params = job.algos[0]
         policy = make_policy(name, params, job.checkpoint, job.site)
         core = EnvCore(job.site)
-        policy.reset(core.site, job.seed)
-        frames = write_episode_gif(
-            core, lambda tr: policy.act(DecisionContext(core.site, tr.observation, tr.action_mask)), job.output, seed=job.seed
-        )
+        policy.reset(job.seed)
+        frames = write_episode_gif(core, lambda tr: policy.act(decision_context(core.site, tr)), job.output, seed=job.seed)
         print(f"wrote {job.output} ({frames} frames, {name} on {job.site.name})")
         return
     evaluations = [

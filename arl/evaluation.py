@@ -19,7 +19,7 @@ from typing import Callable, Sequence
 import numpy as np
 from tqdm import tqdm
 
-from .algos.base import DecisionContext, Policy
+from .algos.base import Policy, decision_context
 from .envs.config import SiteConfig
 from .envs.core import EnvCore
 from .stats import censored_tct, mean_std_ci
@@ -89,17 +89,16 @@ class Evaluation:
 def run_episode(core: EnvCore, policy: Policy, seed: int) -> dict:
     """Play one episode; return its metrics row."""
     tr = core.reset(seed)
-    site = core.site
-    policy.reset(site, policy_seed(seed))
+    policy.reset(policy_seed(seed))
     act_s, decisions = 0.0, 0
     while not (tr.terminated or tr.truncated):
-        ctx = DecisionContext(site=site, observation=tr.observation, action_mask=tr.action_mask)
+        ctx = decision_context(core.site, tr)
         start = time.perf_counter()
         actions = policy.act(ctx)
         act_s += time.perf_counter() - start
-        decisions += int(site.needs_decision.sum())
+        decisions += int(ctx.needs_decision.sum())
         tr = core.step(actions)
-    m = site.episode_metrics()
+    m = core.site.episode_metrics()
     row = {k: m[k] for k in EPISODE_FIELDS if k in m}
     row.update(
         {

@@ -22,7 +22,7 @@ def run_random(site: Site, seed: int = 0, max_steps: int = 10_000, check=None) -
     site.reset(seed)
     steps = 0
     while not (site.terminated or site.truncated) and steps < max_steps:
-        site.step(random_legal(site.action_mask(), rng))
+        site.step(random_legal(site.state.mask, rng))
         steps += 1
         if check is not None:
             check(site)

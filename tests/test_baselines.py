@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from arl.algos.base import DecisionContext
+from arl.algos.base import decision_context
 from arl.envs.config import load_scenario
 from arl.evaluation import evaluate
 from arl.registry import ALGORITHMS, make_policy
@@ -24,9 +24,9 @@ def test_actions_are_legal_under_faults(name):
     policy = make_policy(name)
     for seed in range(3):
         tr = core.reset(seed)
-        policy.reset(core.site, seed)
+        policy.reset(seed)
         while not (tr.terminated or tr.truncated):
-            actions = policy.act(DecisionContext(core.site, tr.observation, tr.action_mask))
+            actions = policy.act(decision_context(core.site, tr))
             assert tr.action_mask[np.arange(core.site.n), actions].all()
             tr = core.step(actions)
 
@@ -54,6 +54,6 @@ def test_ptq_takes_tasks_in_priority_order():
     core = EnvCore(load_scenario("site10x100"))
     tr = core.reset(0)
     policy = make_policy("ptq")
-    actions = policy.act(DecisionContext(core.site, tr.observation, tr.action_mask))
-    taken = sorted(int(core.site.offers[r, a]) for r, a in enumerate(actions) if a < core.site.k)
+    actions = policy.act(decision_context(core.site, tr))
+    taken = sorted(int(core.site.state.offers[r, a]) for r, a in enumerate(actions) if a < core.site.k)
     assert taken == list(range(len(taken))), taken

@@ -52,7 +52,7 @@ def test_every_method_sees_identical_episodes():
         starts = []
         for seed in episode_seeds(0, 3):
             core.reset(seed)
-            starts.append((core.site.pos.copy(), core.site.faults.events()))
+            starts.append((core.site.state.pos.copy(), core.site.faults.events()))
             run_episode(core, make_policy(name), seed)
         seen[name] = starts
     for (pos_a, faults_a), (pos_b, faults_b) in zip(seen["ptq"], seen["random"]):

@@ -36,10 +36,10 @@ def test_task_slots_describe_offers():
     start = core.obs.local_size
     slots = tr.observation[:, start : start + k * len(TASK_SLOT_FEATURES)].reshape(site.n, k, -1)
     valid = slots[..., TASK_SLOT_FEATURES.index("valid")]
-    assert np.array_equal(valid.astype(bool), site.offer_valid)
+    assert np.array_equal(valid.astype(bool), site.state.offer_valid)
     eta = slots[..., TASK_SLOT_FEATURES.index("eta")]
-    assert np.allclose(eta * 60.0, site.offer_eta, atol=1e-3)
-    assert np.array_equal(tr.action_mask[:, :k], site.offer_valid)
+    assert np.allclose(eta * 60.0, site.state.offer_eta, atol=1e-3)
+    assert np.array_equal(tr.action_mask[:, :k], site.state.offer_valid)
 
 
 def test_global_part_is_broadcast_and_stale_between_broadcasts():
@@ -59,7 +59,7 @@ def test_sensor_noise_only_perturbs_local_part():
     loc = clean.obs.local_size
     assert not np.allclose(tr_a.observation[:, :loc], tr_b.observation[:, :loc])
     assert np.array_equal(tr_a.observation[:, loc:], tr_b.observation[:, loc:])
-    assert np.array_equal(clean.site.pos, noisy.site.pos)
+    assert np.array_equal(clean.site.state.pos, noisy.site.state.pos)
 
 
 def test_state_shape():

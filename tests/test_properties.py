@@ -44,19 +44,19 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
     cap = cfg.robot.battery_capacity
     r = cfg.robot.radius
     fence = np.array(structure.footprint) * structure.block_size / 2
-    placed_before = site.block_state == BlockState.PLACED
-    energy_before = site.energy.sum()
+    placed_before = site.state.block_state == BlockState.PLACED
+    energy_before = site.state.energy.sum()
     steps = 0
     while not (site.terminated or site.truncated) and steps < 3000:
-        mask = site.action_mask()
+        mask = site.state.mask
         assert mask.any(axis=1).all()
-        down_before = DOWN[site.status].copy()
-        dead_before = site.status == Status.DEAD
-        placing_before = site.status == Status.PLACING
-        pos_before = site.pos.copy()
+        down_before = DOWN[site.state.status].copy()
+        dead_before = site.state.status == Status.DEAD
+        placing_before = site.state.status == Status.PLACING
+        pos_before = site.state.pos.copy()
         site.step(np.where(mask, rng.random(mask.shape), -1.0).argmax(1))
         steps += 1
-        placed = site.block_state == BlockState.PLACED
+        placed = site.state.block_state == BlockState.PLACED
         assert (placed | ~placed_before).all(), "a placed block was removed"
         new = placed & ~placed_before
         support = site.structure.support[new]
@@ -64,22 +64,22 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
         assert site.n_placed == int(placed.sum()), "a block was placed twice or counted wrong"
         counts = site.block_counts()
         assert counts["placed"] + counts["open"] + counts["in_transit"] == site.n_blocks
-        assert counts["in_transit"] == int(site.carrying.sum())
-        energy = site.energy.sum()
+        assert counts["in_transit"] == int(site.state.carry.sum())
+        energy = site.state.energy.sum()
         assert energy >= energy_before - 1e-9
-        assert ((site.battery >= 0) & (site.battery <= cap)).all()
-        still_down = down_before & DOWN[site.status]
-        assert np.allclose(site.pos[still_down], pos_before[still_down]), "a failed robot moved"
+        assert ((site.state.battery >= 0) & (site.state.battery <= cap)).all()
+        still_down = down_before & DOWN[site.state.status]
+        assert np.allclose(site.state.pos[still_down], pos_before[still_down]), "a failed robot moved"
         assert site.terminated == (site.n_placed == site.n_blocks)
-        assert (site.status[dead_before] == Status.DEAD).all(), "a dead robot came back"
-        inside = (np.abs(site.pos[:, 0]) < fence[0] + r - 0.05) & (np.abs(site.pos[:, 1]) < fence[1] + r - 0.05)
+        assert (site.state.status[dead_before] == Status.DEAD).all(), "a dead robot came back"
+        inside = (np.abs(site.state.pos[:, 0]) < fence[0] + r - 0.05) & (np.abs(site.state.pos[:, 1]) < fence[1] + r - 0.05)
         assert not inside.any(), "a robot overlaps the structure"
-        placing = (site.status == Status.PLACING) & ~placing_before
+        placing = (site.state.status == Status.PLACING) & ~placing_before
         if placing.any():  # checked when placing starts; robots nearby may nudge a placer a little
-            gap = np.linalg.norm(site.layout.block_xy[site.task[placing]] - site.pos[placing], axis=1)
+            gap = np.linalg.norm(site.layout.block_xy[site.state.task[placing]] - site.state.pos[placing], axis=1)
             assert (gap <= cfg.robot.reach + 0.05).all(), "placed from beyond reach"
         bodies = np.array([tuple(b.position) for b in site.bodies])  # down robots keep their place
-        assert np.allclose(bodies, site.pos), "robot state and pymunk bodies disagree"
+        assert np.allclose(bodies, site.state.pos), "robot state and pymunk bodies disagree"
         assert tuple(site.space.static_body.velocity) == (0.0, 0.0), "walls and blocks were set in motion"
         placed_before, energy_before = placed, energy
     assert site.terminated or site.truncated

@@ -2,7 +2,9 @@ import numpy as np
 import pytest
 
 from arl.envs.config import load_scenario
+from arl.envs.masks import refresh_masks
 from arl.envs.site import BlockState, Site, Status
+from arl.envs.state import STATE_FIELDS
 
 from conftest import run_random
 
@@ -11,7 +13,7 @@ def test_random_episode_completes_with_consistent_accounting(small_site):
     def check(site):
         counts = site.block_counts()
         assert sum(counts.values()) == site.n_blocks
-        e = site.energy
+        e = site.state.energy
         assert np.all(e >= 0)
 
     steps = run_random(small_site, seed=3, check=check)
@@ -27,7 +29,7 @@ def test_random_episode_completes_with_consistent_accounting(small_site):
 
 def test_time_limit_comes_from_physics_lower_bound():
     site = Site(load_scenario("site10x100"))
-    lb = site.completion_lower_bound()
+    lb = site.scenario.completion_lower_bound()
     assert site.time_limit == pytest.approx(3.0 * lb)
     fixed = Site(load_scenario("site10x100", episode={"time_limit": 50.0}))
     assert fixed.time_limit == 50.0
@@ -41,10 +43,10 @@ def test_truncation_at_time_limit():
 
 def test_busy_robot_may_only_continue_and_idle_may_choose(small_site):
     small_site.reset(0)
-    mask = small_site.action_mask()
+    mask = small_site.state.mask
     assert mask[:, : small_site.k].any(axis=1).all() and not mask[:, small_site.actions.cont].any()
     small_site.step(np.zeros(small_site.n, dtype=int) + np.arange(small_site.n))
-    mask = small_site.action_mask()
+    mask = small_site.state.mask
     busy = ~small_site.needs_decision
     assert busy.any()
     assert (mask[busy].sum(axis=1) == 1).all() and mask[busy, small_site.actions.cont].all()
@@ -52,12 +54,12 @@ def test_busy_robot_may_only_continue_and_idle_may_choose(small_site):
 
 def test_conflict_tie_break_by_eta(small_site):
     small_site.reset(1)
-    task = small_site.offers[0, 0]
-    slots = [int(np.flatnonzero(small_site.offers[r] == task)[0]) for r in range(small_site.n)]
-    etas = [small_site.offer_eta[r, slots[r]] for r in range(small_site.n)]
+    task = small_site.state.offers[0, 0]
+    slots = [int(np.flatnonzero(small_site.state.offers[r] == task)[0]) for r in range(small_site.n)]
+    etas = [small_site.state.offer_eta[r, slots[r]] for r in range(small_site.n)]
     ev = small_site.step(np.array(slots))
     winner = int(np.argmin(etas))
-    assert small_site.task[winner] == task and small_site.block_owner[task] == winner
+    assert small_site.state.task[winner] == task and small_site.state.block_owner[task] == winner
     losers = [r for r in range(small_site.n) if r != winner]
     assert ev["conflicts"][losers].tolist() == [1.0] * len(losers) and ev["conflicts"][winner] == 0
     assert small_site.needs_decision[losers].all() and ev["elapsed"][0] == 0.0
@@ -66,7 +68,7 @@ def test_conflict_tie_break_by_eta(small_site):
 def test_illegal_actions_are_mapped_and_counted(small_site):
     small_site.reset(0)
     small_site.step(np.full(small_site.n, small_site.actions.cont))
-    assert small_site.invalid_actions == small_site.n
+    assert small_site.state.invalid_actions == small_site.n
     assert not small_site.needs_decision.all() or small_site.time > 0
 
 
@@ -89,19 +91,19 @@ def test_failed_robot_stops_drops_block_and_task_reopens():
         site.reset(seed)
         policy_rng = np.random.default_rng(seed)
         while not (site.terminated or site.truncated):
-            carrying_before = site.carrying.copy()
-            tasks_before = site.task.copy()
-            pos_before = site.pos.copy()
-            down_before = site.status >= Status.FAILED
-            mask = site.action_mask()
+            carrying_before = site.state.carry.copy()
+            tasks_before = site.state.task.copy()
+            pos_before = site.state.pos.copy()
+            down_before = site.state.status >= Status.FAILED
+            mask = site.state.mask
             site.step(np.where(mask, policy_rng.random(mask.shape), -1).argmax(1))
-            still_down = down_before & (site.status >= Status.FAILED)
-            assert np.allclose(site.pos[still_down], pos_before[still_down])
-            newly_down = (site.status >= Status.FAILED) & ~down_before
+            still_down = down_before & (site.state.status >= Status.FAILED)
+            assert np.allclose(site.state.pos[still_down], pos_before[still_down])
+            newly_down = (site.state.status >= Status.FAILED) & ~down_before
             for r in np.flatnonzero(newly_down & carrying_before):
                 t = tasks_before[r]
-                assert site.block_state[t] in (BlockState.OPEN, BlockState.CLAIMED, BlockState.CARRIED, BlockState.PLACED)
-                assert site.task[r] == -1 and not site.carrying[r]
+                assert site.state.block_state[t] in (BlockState.OPEN, BlockState.CLAIMED, BlockState.CARRIED, BlockState.PLACED)
+                assert site.state.task[r] == -1 and not site.state.carry[r]
                 seen_drop = True
         if seen_drop:
             break
@@ -112,7 +114,7 @@ def test_permanent_failures_keep_episode_running():
     cfg = load_scenario("site_small", faults={"permanent_fraction": 0.34})
     site = Site(cfg)
     run_random(site, seed=2)
-    assert (site.status == Status.DEAD).sum() == 1
+    assert (site.state.status == Status.DEAD).sum() == 1
     assert site.terminated or site.truncated
     assert site.episode_metrics()["blocks_placed"] > 0
 
@@ -120,31 +122,31 @@ def test_permanent_failures_keep_episode_running():
 def test_comm_dropout_makes_global_snapshots_stale():
     full = Site(load_scenario("site_small", faults={"comm_dropout": 1.0}))
     full.reset(0)
-    full.step(full.action_mask().argmax(1))
+    full.step(full.state.mask.argmax(1))
     run_random(full, seed=0)
-    assert (full.snapshot_time == 0.0).all()
+    assert (full.state.snapshot_time == 0.0).all()
     none = Site(load_scenario("site_small"))
     run_random(none, seed=0)
-    assert (none.snapshot_time > 0).all()
+    assert (none.state.snapshot_time > 0).all()
 
 
 def test_battery_within_bounds_and_recharge_restores(small_site):
     small_site.reset(0)
     cap = small_site.cfg.robot.battery_capacity
-    small_site.battery[:] = 0.3 * cap
-    small_site.refresh_mask()
+    small_site.state.battery[:] = 0.3 * cap
+    refresh_masks(small_site.store, [small_site.row])
     small_site.step(np.full(small_site.n, small_site.actions.recharge))
-    assert (small_site.status != Status.IDLE).all()
+    assert (small_site.state.status != Status.IDLE).all()
     full = np.zeros(small_site.n, dtype=bool)
     for _ in range(200):
         wait = np.where(small_site.needs_decision, small_site.actions.wait, small_site.actions.cont)
         small_site.step(wait)
-        assert ((small_site.battery >= 0) & (small_site.battery <= cap)).all()
-        full |= small_site.battery > 0.99 * cap
+        assert ((small_site.state.battery >= 0) & (small_site.state.battery <= cap)).all()
+        full |= small_site.state.battery > 0.99 * cap
         if full.all():
             break
     assert full.all()
-    assert small_site.energy[:, 0].sum() > 0
+    assert small_site.state.energy[:, 0].sum() > 0
 
 
 def test_robots_never_enter_the_structure(small_site):
@@ -152,7 +154,7 @@ def test_robots_never_enter_the_structure(small_site):
     r = small_site.cfg.robot.radius
 
     def check(site):
-        inside = (np.abs(site.pos[:, 0]) < hx - r - 0.05) & (np.abs(site.pos[:, 1]) < hy - r - 0.05)
+        inside = (np.abs(site.state.pos[:, 0]) < hx - r - 0.05) & (np.abs(site.state.pos[:, 1]) < hy - r - 0.05)
         assert not inside.any()
 
     for seed in range(3):
@@ -163,7 +165,7 @@ def test_determinism_same_seed_same_trajectory():
     def trace(seed):
         site = Site(load_scenario("site_small", faults={"downtime_fraction": 0.1, "sensor_noise": 0.1}))
         out = []
-        run_random(site, seed=seed, check=lambda s: out.append((s.time, s.pos.copy(), s.battery.copy())))
+        run_random(site, seed=seed, check=lambda s: out.append((s.time, s.state.pos.copy(), s.state.battery.copy())))
         return out, site.episode_metrics()
 
     a, ma = trace(5)
@@ -183,7 +185,7 @@ def test_timed_phases_last_their_configured_time():
 
     def spy_serve(d):
         serve(d)
-        for r in np.flatnonzero(site.status == Status.PICKING):
+        for r in np.flatnonzero(site.state.status == Status.PICKING):
             entered.setdefault(int(r), site.time)
 
     def spy_finish(r):
@@ -207,6 +209,6 @@ def test_site_arrays_stay_views_of_the_shared_store():
     sites = [Site(cfg, store=store, row=b) for b in range(2)]
     for b, site in enumerate(sites):
         run_random(site, seed=b, max_steps=40)
-        for name, view in store.row(b).items():
-            assert getattr(site, name) is not None and np.shares_memory(getattr(site, name), getattr(store, name)), name
-            assert np.array_equal(getattr(site, name), getattr(store, name)[b]), name
+        for f in STATE_FIELDS:
+            view, shared = getattr(site.state, f.name), getattr(store, f.name)
+            assert np.shares_memory(view, shared) and np.array_equal(view, shared[b]), f.name

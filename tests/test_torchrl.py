@@ -77,7 +77,7 @@ def test_failed_robot_does_not_end_episode():
     gen = torch.Generator().manual_seed(0)
     roll = env.rollout(2000, policy=lambda td: masked_random(td, gen), break_when_any_done=True)
     site = env.sites[0]
-    assert (site.status == 11).sum() == 1
+    assert (site.state.status == 11).sum() == 1
     done = roll.get(("next", GROUP, "done"))
     assert done[:-1].sum() == 0 and done[-1].all()
 

@@ -1,7 +1,7 @@
 """``greedy``: each deciding robot takes its own nearest offered task (decentralized, myopic).
 
-Information used: the robot's own candidate slots and their estimated completion times (travel to
-the best depot, its queue, carrying, handling), its battery. No coordination: two robots may pick
+Information used (context fields): the robot's own ``offers`` and their ``offer_eta`` (travel to
+the best depot, its queue, carrying, handling), its ``battery`` and the mask. No coordination: two robots may pick
 the same task and the env's tie-break settles it (the loser decides again at once).
 """
 
@@ -24,9 +24,8 @@ class GreedyPolicy(Policy):
         self.cfg = cfg or GreedyConfig()
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        site = ctx.site
         actions = default_actions(ctx, self.cfg.recharge_below)
-        eta = np.where(ctx.action_mask[:, : site.k], site.offer_eta, np.inf)
+        eta = np.where(ctx.action_mask[:, : ctx.actions.k], ctx.offer_eta, np.inf)
         take = takes_tasks(ctx, self.cfg.recharge_below)
         actions[take] = eta[take].argmin(axis=1)
         return actions

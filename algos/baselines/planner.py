@@ -6,7 +6,8 @@ deciding robots to the open tasks offered to them with ``scipy.optimize.linear_s
 each robot's estimated completion time (travel to the best depot, expected depot queueing, carrying,
 picking, placing and lifting). It is a single point of failure: each robot receives its assignment
 with probability ``1 - faults.comm_dropout`` and otherwise waits for the next plan. The wall time of
-every solve is measured. Information used: every robot's offers, estimates and battery.
+every solve is measured. Information used (context fields): every robot's ``offers``, ``offer_eta``,
+``battery`` and the mask, ``time``, ``comm_dropout``.
 """
 
 from __future__ import annotations
@@ -32,38 +33,37 @@ class PlannerPolicy(Policy):
 
     def __init__(self, cfg: PlannerConfig | None = None) -> None:
         self.cfg = cfg or PlannerConfig()
-        self.reset(None, 0)
+        self.reset(0)
 
-    def reset(self, site, seed: int) -> None:
+    def reset(self, seed: int) -> None:
         self.rng = np.random.default_rng(seed)
         self.last_plan = -np.inf
         self.solve_s: list[float] = []
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        site = ctx.site
         actions = default_actions(ctx, self.cfg.recharge_below)
         robots = np.flatnonzero(takes_tasks(ctx, self.cfg.recharge_below))
         if not robots.size:
             return actions
-        if site.time - self.last_plan < self.cfg.replan_interval:
-            actions[robots] = site.actions.wait
+        if ctx.time - self.last_plan < self.cfg.replan_interval:
+            actions[robots] = ctx.actions.wait
             return actions
         start = time.perf_counter()
-        valid = ctx.action_mask[robots, : site.k]
-        tasks = np.unique(site.offers[robots][valid])
+        valid = ctx.action_mask[robots, : ctx.actions.k]
+        tasks = np.unique(ctx.offers[robots][valid])
         cost = np.full((len(robots), len(tasks)), _UNREACHABLE)
         rows, slots = np.nonzero(valid)
-        cols = np.searchsorted(tasks, site.offers[robots[rows], slots])
-        cost[rows, cols] = site.offer_eta[robots[rows], slots]
+        cols = np.searchsorted(tasks, ctx.offers[robots[rows], slots])
+        cost[rows, cols] = ctx.offer_eta[robots[rows], slots]
         assigned_rows, assigned_cols = linear_sum_assignment(cost)
         self.solve_s.append(time.perf_counter() - start)
-        self.last_plan = site.time
-        heard = self.rng.random(len(assigned_rows)) >= site.cfg.faults.comm_dropout
+        self.last_plan = ctx.time
+        heard = self.rng.random(len(assigned_rows)) >= ctx.comm_dropout
         for i, j, ok in zip(assigned_rows, assigned_cols, heard):
             if cost[i, j] >= _UNREACHABLE:
                 continue
             r = int(robots[i])
-            actions[r] = slot_of(site, r, int(tasks[j])) if ok else site.actions.wait
+            actions[r] = slot_of(ctx, r, int(tasks[j])) if ok else ctx.actions.wait
         return actions
 
     def stats(self) -> dict[str, float]:

@@ -4,7 +4,8 @@ One global queue holds the open tasks ordered by priority: lower layers first, t
 within a layer (row y, then column x) -- the task id order of the structure. Deciding robots are
 served in robot-index order; each takes the highest-priority task still unassigned in this epoch
 that it can do (offered to it and valid for its battery). It does not optimize distances.
-Information used: the task priorities (the queue), each robot's own offers and battery.
+Information used (context fields): the queue (``task_queue``), each robot's own ``offers``,
+``battery`` and the mask.
 """
 
 from __future__ import annotations
@@ -26,15 +27,16 @@ class PTQPolicy(Policy):
         self.cfg = cfg or PTQConfig()
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        site = ctx.site
         actions = default_actions(ctx, self.cfg.recharge_below)
+        place = np.empty(len(ctx.block_state), dtype=np.int64)  # queue position of each open block
+        place[ctx.task_queue] = np.arange(len(ctx.task_queue))
         taken: set[int] = set()
         for r in np.flatnonzero(takes_tasks(ctx, self.cfg.recharge_below)):
-            valid = np.flatnonzero(ctx.action_mask[r, : site.k])
-            free = [k for k in valid if int(site.offers[r, k]) not in taken]
+            valid = np.flatnonzero(ctx.action_mask[r, : ctx.actions.k])
+            free = [k for k in valid if int(ctx.offers[r, k]) not in taken]
             if not free:
                 continue
-            best = min(free, key=lambda k: int(site.offers[r, k]))
-            taken.add(int(site.offers[r, best]))
+            best = min(free, key=lambda k: place[ctx.offers[r, k]])
+            taken.add(int(ctx.offers[r, best]))
             actions[r] = best
         return actions

@@ -25,7 +25,7 @@ class RandomPolicy(Policy):
     def __init__(self, cfg: RandomConfig | None = None) -> None:
         self.rng = np.random.default_rng(0)
 
-    def reset(self, site, seed: int) -> None:
+    def reset(self, seed: int) -> None:
         self.rng = np.random.default_rng(seed)
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
