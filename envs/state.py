@@ -5,10 +5,9 @@ its B sites; a :class:`SiteState` holds views of one site's row of all of them (
 ``()`` is a 0-d view). Site logic writes these views in place (``a[...] = x``), never rebinds them
 (the dataclass is frozen), so the vectorized physics, masks, offers and observations over the
 store see every change. Shapes are named by :class:`Dims`. Fields marked ``reset=False`` are
-parameters: set from the scenario when the store is built (:meth:`Scenario.parameters
-<arl.envs.scenario.Scenario.parameters>`) and kept across episodes; the others start every
-episode at their ``fill`` value before :meth:`Site.reset <arl.envs.site.Site.reset>` sets the
-rest. What a site keeps outside arrays (the pymunk world, paths, depot and charger queues, fault
+parameters: set from the scenario when the store is built (``Scenario.parameters`` in
+:mod:`arl.envs.scenario`) and kept across episodes; the others start every episode at their
+``fill`` value before :meth:`Site.reset <arl.envs.site.Site.reset>` sets the rest. What a site keeps outside arrays (the pymunk world, paths, depot and charger queues, fault
 schedule, random streams) is listed in :class:`~arl.envs.site.Site`.
 """
 
