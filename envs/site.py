@@ -23,7 +23,7 @@ import numpy as np
 import pymunk
 
 from .bodies import RobotBodies
-from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, ActionLayout, BlockState, Status
+from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, ActionLayout, BlockState, Event, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
 from .kernels import EPS as _EPS
@@ -222,9 +222,9 @@ class Site:
     def end_step(self) -> dict[str, np.ndarray]:
         """Second half of a step, after the physics advanced: the step's event counters."""
         ev = self._step_events
-        ev["elapsed"][:] = self.time - self._t0
-        ev["energy"][:] = self.state.energy.sum(axis=1) - self._energy0
-        ev["team_progress"][:] = (self.n_placed - self._placed0) / self.n_blocks
+        ev[Event.ELAPSED][:] = self.time - self._t0
+        ev[Event.ENERGY][:] = self.state.energy.sum(axis=1) - self._energy0
+        ev[Event.TEAM_PROGRESS][:] = (self.n_placed - self._placed0) / self.n_blocks
         return ev
 
     def _apply_actions(self, actions: np.ndarray) -> None:
@@ -245,7 +245,7 @@ class Site:
                 robots.sort(key=lambda r: (self.state.offer_eta[r, slot_of[r]], r))
             winner, losers = robots[0], robots[1:]
             for r in losers:
-                self._step_events["conflicts"][r] += 1
+                self._step_events[Event.CONFLICTS][r] += 1
                 self.state.conflicts[...] += 1
             self._claim(winner, task, int(self.state.offer_depot[winner, slot_of[winner]]))
 
@@ -415,8 +415,8 @@ class Site:
             st.block_state[up] = BlockState.OPEN
         if sc.block_z[t] == 0:
             self._add_block_shape(t)
-        self._step_events["tasks_completed"][r] += 1
-        self._step_events["progress"][r] += 1.0 / self.n_blocks
+        self._step_events[Event.TASKS_COMPLETED][r] += 1
+        self._step_events[Event.PROGRESS][r] += 1.0 / self.n_blocks
         self.state.pose_users[self.state.pose[r]] -= 1
         self._unload(r)
         self.state.status[r] = Status.IDLE
