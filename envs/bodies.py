@@ -1,14 +1,15 @@
-"""Velocity commands into, and positions and velocities out of, the robots of one pymunk space.
+"""Velocity commands into, and positions and velocities out of, the robots of B pymunk worlds.
 
 pymunk.batch reads or writes every body of a space in one C iteration, in the space's native body
-order. Its Python functions allocate their argument struct on every call, and ``Space.step`` adds
-bookkeeping for collision callbacks and for adds and removes made during a step, which this
-simulator never does; together those wrappers cost about three times the C work of a substep
-(about 4.3 µs against 1.4 µs for 10 robots and 100 blocks, measured on the dev machine).
-:class:`RobotBodies` makes the same C calls with arguments allocated once. It relies on pymunk
-7.4's internals (``Space._space``, ``Buffer._float_arr``, ``pymunk._chipmunk``), hence the pin
-``pymunk>=7.4,<7.5``; bodies must not be added to or removed from the space between
-:meth:`RobotBodies.refresh` and a :meth:`RobotBodies.step`.
+order. Calling it (and ``cpSpaceStep``) from Python once per site and substep cost about three
+times the C work (argument structs, buffer wrapping, numpy copies per call). :class:`RobotWorlds`
+instead holds one preallocated command and one state buffer per site, each the memory of a
+``pmFloatArray`` that pymunk's batch iterators read or fill, and steps every world of a substep
+in one compiled loop that calls the same C functions through their addresses: per site, velocity
+commands in, ``cpSpaceStep``, positions and velocities out, exactly the calls and values of the
+per-site code it replaced. It relies on pymunk 7.4's internals (``Space._space``, the batch
+structs and iterators of ``pymunk._chipmunk``), hence the pin ``pymunk>=7.4,<7.5``; bodies must not
+be added to or removed from a space between :meth:`RobotBodies.refresh` and the next step.
 """
 
 from __future__ import annotations
@@ -16,63 +17,138 @@ from __future__ import annotations
 import numpy as np
 import pymunk
 import pymunk.batch as pb
+from llvmlite import ir
+from numba.core import types
+from numba.extending import intrinsic
 from pymunk._chipmunk import ffi, lib
 
-_SET = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
-_GET = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
-_FLOAT = ffi.sizeof("cpFloat")
+from .jit import njit
 
 
-def _batch_args(fields: pb.BodyFields, buffer: pb.Buffer) -> ffi.CData:
-    data = ffi.new("pmBatchedData *")
-    data.fields = fields.value
-    data.floatArray = buffer._float_arr
-    data.intArray = buffer._int_arr
-    return data
+def _address(cdata: ffi.CData) -> int:
+    return int(ffi.cast("uintptr_t", cdata))
+
+
+_SPACE_STEP = _address(ffi.addressof(lib, "cpSpaceStep"))
+_EACH_BODY = _address(ffi.addressof(lib, "cpSpaceEachBody"))
+_SET = _address(ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched"))
+_GET = _address(ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched"))
+_SLACK = 4  # spare floats per state buffer: pymunk grows (reallocates) a buffer that is nearly full
+
+
+@intrinsic
+def _space_step(typingctx, fn, space, h):  # noqa: ARG001 (numba's intrinsic signature)
+    """``cpSpaceStep(space, h)`` through the function's address ``fn``."""
+    sig = types.void(types.uint64, types.uint64, types.float64)
+
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        ptr = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.VoidType(), [ptr, ir.DoubleType()])
+        builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [builder.inttoptr(args[1], ptr), args[2]])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def _each_body(typingctx, fn, space, func, data):  # noqa: ARG001
+    """``cpSpaceEachBody(space, func, data)`` through the function's address ``fn``."""
+    sig = types.void(types.uint64, types.uint64, types.uint64, types.uint64)
+
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        ptr = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.VoidType(), [ptr, ptr, ptr])
+        builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [builder.inttoptr(a, ptr) for a in args[1:]])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit
+def _step(order, n_stepped, h, cmd, pos, vel, space, robot_of, n_native, commands, state, num, data, step_fn,
+          each_fn, set_fn, get_fn):
+    """Step the worlds of the sites ``order[:n_stepped]``: each robot's commanded velocity into its
+    body, ``cpSpaceStep`` by the site's ``h``, the robots' positions and velocities back."""
+    for i in range(n_stepped):
+        b = order[i]
+        for j in range(n_native[b]):
+            r = robot_of[b, j]
+            if r >= 0:
+                commands[b, 2 * j] = cmd[b, r, 0]
+                commands[b, 2 * j + 1] = cmd[b, r, 1]
+        num[b, 0] = 0  # the setter reads the commands from the start of its buffer
+        _each_body(each_fn, space[b], set_fn, data[b, 0])
+        _space_step(step_fn, space[b], h[b])
+        num[b, 1] = 0  # the getter fills its buffer from the start
+        _each_body(each_fn, space[b], get_fn, data[b, 1])
+        for j in range(n_native[b]):
+            r = robot_of[b, j]
+            if r >= 0:
+                pos[b, r, 0] = state[b, 4 * j]
+                pos[b, r, 1] = state[b, 4 * j + 1]
+                vel[b, r, 0] = state[b, 4 * j + 2]
+                vel[b, r, 1] = state[b, 4 * j + 3]
+
+
+class RobotWorlds:
+    """The pymunk worlds of the ``n_sites`` sites of one store and the buffers pymunk's batch
+    iterators read the robots' velocity commands from and write their positions and velocities
+    to. Each site registers its world through a :class:`RobotBodies`."""
+
+    def __init__(self, n_sites: int, n_robots: int) -> None:
+        self.capacity = n_robots + 1  # bodies a world iterates: the robots and the static body
+        self.space = np.zeros(n_sites, dtype=np.uint64)  # cpSpace * of each site (0: none yet)
+        self.robot_of = np.full((n_sites, self.capacity), -1, dtype=np.int64)  # native body -> robot (-1: none)
+        self.n_native = np.zeros(n_sites, dtype=np.int64)  # bodies each world iterates
+        self._commands = np.zeros((n_sites, 2 * self.capacity))  # native order; the static body's stay 0
+        self._state = np.zeros((n_sites, 4 * self.capacity + _SLACK))
+        self._arrays = ffi.new("pmFloatArray[]", 2 * n_sites)  # per site: commands, state
+        self._data = ffi.new("pmBatchedData[]", 2 * n_sites)
+        for b in range(n_sites):
+            for i, (buf, fields) in enumerate(((self._commands, pb.BodyFields.VELOCITY),
+                                               (self._state, pb.BodyFields.POSITION | pb.BodyFields.VELOCITY))):
+                arr = self._arrays[2 * b + i]
+                arr.max = buf.shape[1]
+                arr.arr = ffi.cast("cpFloat *", buf[b].ctypes.data)
+                self._data[2 * b + i].floatArray = ffi.addressof(arr)
+                self._data[2 * b + i].fields = fields.value
+        fields = np.frombuffer(ffi.buffer(self._arrays), dtype=np.int32).reshape(n_sites, 2, 4)
+        self._num = fields[:, :, 0]  # the arrays' ``num`` fields, written in place by the loop
+        self._data_at = np.array([_address(ffi.addressof(self._data[i])) for i in range(2 * n_sites)],
+                                 dtype=np.uint64).reshape(n_sites, 2)
+        self._spaces: list[pymunk.Space | None] = [None] * n_sites  # keeps every registered world alive
+
+    def step(self, order: np.ndarray, n_stepped: int, h: np.ndarray, cmd: np.ndarray, pos: np.ndarray,
+             vel: np.ndarray) -> None:
+        """Command the robots' velocities ``cmd`` (B, n, 2) of the sites ``order[:n_stepped]``, step
+        each one's world by its ``h`` seconds and write where its robots are and how fast they go
+        into ``pos`` and ``vel`` (B, n, 2)."""
+        _step(order, n_stepped, h, cmd, pos, vel, self.space, self.robot_of, self.n_native, self._commands,
+              self._state, self._num, self._data_at, _SPACE_STEP, _EACH_BODY, _SET, _GET)
 
 
 class RobotBodies:
-    """The robots' bodies of ``space``: ``bodies[r]`` is robot ``r``. Call :meth:`refresh` after
-    adding or removing bodies (a failed robot leaves the space, a repaired one rejoins it)."""
+    """The robots' bodies of site ``row``'s world ``space``: ``bodies[r]`` is robot ``r``. Call
+    :meth:`refresh` after adding or removing bodies (a failed robot leaves the space, a repaired
+    one rejoins it)."""
 
-    def __init__(self, space: pymunk.Space, bodies: list[pymunk.Body]) -> None:
-        self.space = space
-        self._cp_space = space._space
+    def __init__(self, space: pymunk.Space, bodies: list[pymunk.Body], worlds: RobotWorlds, row: int) -> None:
+        self.space, self.worlds, self.row = space, worlds, row
         self._robot_of_id = {body.id: r for r, body in enumerate(bodies)}
-        self._get = pb.Buffer()
-        self._get_args = _batch_args(pb.BodyFields.POSITION | pb.BodyFields.VELOCITY, self._get)
+        worlds.space[row] = _address(space._space)
+        worlds._spaces[row] = space
         self.refresh()
 
     def refresh(self) -> None:
         """Map the space's native body order (which changes when bodies leave or rejoin it) to
-        robot indices, and size the command array to it."""
+        robot indices."""
         buf = pb.Buffer()
         pb.get_space_bodies(self.space, pb.BodyFields.BODY_ID, buf)
         ids = [int(i) for i in np.frombuffer(buf.int_buf(), dtype=np.uintp)]
-        rows = [k for k, i in enumerate(ids) if i in self._robot_of_id]
-        robots = [self._robot_of_id[i] for i in ids if i in self._robot_of_id]
-        if rows == robots == list(range(len(rows))):  # the usual order: basic slices, no gathers
-            self.rows: slice | np.ndarray = slice(0, len(rows))
-            self.robots: slice | np.ndarray = slice(0, len(rows))
-        else:
-            self.rows, self.robots = np.array(rows, dtype=np.int64), np.array(robots, dtype=np.int64)
-        self._command = np.zeros((len(ids), 2))  # native order; includes the static body
-        self._set = pb.Buffer()
-        self._set.set_float_buf(self._command)  # pymunk reads the commands from this array
-        self._set_args = _batch_args(pb.BodyFields.VELOCITY, self._set)
-
-    def step(self, velocity: np.ndarray, h: float, pos: np.ndarray, vel: np.ndarray) -> None:
-        """Command the robots' velocities ``velocity`` (n, 2), step the space by ``h`` seconds and
-        write where the robots are and how fast they go into ``pos`` and ``vel`` (n, 2)."""
-        self._command[self.rows] = velocity[self.robots]
-        commands = self._set._float_arr
-        count, commands.num = commands.num, 0  # the setter consumes the array from its start
-        lib.cpSpaceEachBody(self._cp_space, _SET, self._set_args)
-        commands.num = count
-        lib.cpSpaceStep(self._cp_space, h)
-        state = self._get._float_arr
-        state.num = 0
-        lib.cpSpaceEachBody(self._cp_space, _GET, self._get_args)
-        native = np.frombuffer(ffi.buffer(state.arr, _FLOAT * state.num), dtype=np.float64).reshape(-1, 4)
-        pos[self.robots] = native[self.rows, 0:2]
-        vel[self.robots] = native[self.rows, 2:4]
+        worlds = self.worlds
+        if len(ids) > worlds.capacity:
+            raise RuntimeError(f"site {self.row}: {len(ids)} bodies in its world, room for {worlds.capacity}")
+        worlds.n_native[self.row] = len(ids)
+        worlds._commands[self.row] = 0.0  # a slot the static body took over must not keep a robot's command
+        worlds.robot_of[self.row] = -1
+        worlds.robot_of[self.row, : len(ids)] = [self._robot_of_id.get(i, -1) for i in ids]

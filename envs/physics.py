@@ -53,9 +53,7 @@ def advance(store: SiteStore, rows: np.ndarray) -> None:
             for b, r in zip(*np.nonzero(passed)):
                 sites[b].next_waypoint(int(r))
         k.command(*command)
-        substep = h.tolist()
-        for b in order[:n_stepped].tolist():
-            sites[b].physics_step(cmd[b], substep[b])
+        store.worlds.step(order, n_stepped, h, cmd, store.pos, store.vel)
         if k.accrue(*accrue):
             for b in np.flatnonzero(dying.any(axis=1)):
                 sites[b].check_battery()

@@ -244,7 +244,7 @@ class Site:
             self.space.add(body, shape)
             self.bodies.append(body)
         self.markers: dict[int, pymunk.Shape] = {}
-        self.robot_bodies = RobotBodies(self.space, self.bodies)
+        self.robot_bodies = RobotBodies(self.space, self.bodies, self.store.worlds, self.row)
         self.pos[:] = positions
         self.vel[:] = 0.0
     def _spawn_positions(self) -> np.ndarray:
@@ -402,11 +402,6 @@ class Site:
 
 
     # ------------------------------------------------------------------ called by physics.advance
-    def physics_step(self, cmd: np.ndarray, h: float) -> None:
-        """Command the robots' velocities (n, 2), step this site's pymunk world by ``h`` seconds
-        and read back where the robots are and how fast they go."""
-        self.robot_bodies.step(cmd, h, self.pos, self.vel)
-
     def next_waypoint(self, r: int) -> None:
         """Robot ``r`` passed its intermediate waypoint: head for the next one."""
         self.paths[r].pop(0)

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .bodies import RobotWorlds
 from .codes import ActionLayout
 from .config import SiteConfig
 from .layout import SiteLayout, build_layout
@@ -84,6 +85,7 @@ class SiteStore:
         for name, (shape, dtype) in self.fields.items():
             setattr(self, name, np.zeros((n_sites, *shape), dtype=dtype))
         self.sites: list[Site | None] = [None] * n_sites
+        self.worlds = RobotWorlds(n_sites, cfg.n_robots)
 
     def row(self, b: int) -> dict[str, np.ndarray]:
         """Views of site ``b``'s row of every array with a per-robot or per-site array shape."""
