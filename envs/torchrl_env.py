@@ -57,6 +57,7 @@ class ConstructionTorchEnv(EnvBase):
         self._episodes = np.zeros(n_sites, dtype=np.int64)
         self._base_seed = 0
         self._last: Transition | None = None
+        self._agent_shape = torch.Size((*batch_size, cfg.n_robots))
         self._make_specs()
 
     # ------------------------------------------------------------------ specs
@@ -103,44 +104,43 @@ class ConstructionTorchEnv(EnvBase):
 
     # ------------------------------------------------------------------ helpers
     def _pack(self, tr: Transition, with_reward: bool) -> TensorDict:
+        """The env's output TensorDict over the arrays of ``tr`` (shared, not copied: every
+        transition :meth:`_merge` returns is fresh memory). Built with ``TensorDict._new_unsafe``,
+        which skips the per-leaf shape and device checks of the public constructor (a third of a
+        step's TorchRL overhead): every shape here is right by construction, and
+        ``check_env_specs`` in the tests checks them against the specs."""
         bs = self.batch_size
         squeeze = (lambda x: x) if bs else (lambda x: x[0])  # noqa: E731
-        agent_shape = (*bs, self.n_agents)
-        events = {name: torch.from_numpy(squeeze(tr.events[name])).unsqueeze(-1) for name in EVENT_NAMES}
+        agent_shape = self._agent_shape
         term = torch.from_numpy(squeeze(tr.terminated[:, None]))
         trunc = torch.from_numpy(squeeze((tr.truncated & ~tr.terminated)[:, None]))
         done = term | trunc
-
-        def per_agent(x: torch.Tensor) -> torch.Tensor:
-            return x.unsqueeze(-2).expand(*agent_shape, 1).clone()
-
+        events = {name: torch.from_numpy(squeeze(tr.events[name])).unsqueeze(-1) for name in EVENT_NAMES}
         group: dict[str, Any] = {
             OBSERVATION: torch.from_numpy(squeeze(tr.observation)),
             ACTION_MASK: torch.from_numpy(squeeze(tr.action_mask)),
-            EVENTS: TensorDict(events, batch_size=agent_shape),
-            DONE: per_agent(done),
-            TERMINATED: per_agent(term),
-            TRUNCATED: per_agent(trunc),
+            EVENTS: TensorDict._new_unsafe(events, batch_size=agent_shape, device=self.device),
+            DONE: done.unsqueeze(-2).expand(*agent_shape, 1).clone(),
+            TERMINATED: term.unsqueeze(-2).expand(*agent_shape, 1).clone(),
+            TRUNCATED: trunc.unsqueeze(-2).expand(*agent_shape, 1).clone(),
         }
         if with_reward:
             group[REWARD] = torch.from_numpy(squeeze(tr.reward)).unsqueeze(-1)
-        return TensorDict(
-            {
-                GROUP: TensorDict(group, batch_size=agent_shape),
-                STATE: torch.from_numpy(squeeze(tr.state)),
-                DONE: done,
-                TERMINATED: term,
-                TRUNCATED: trunc,
-            },
-            batch_size=bs,
-            device=self.device,
-        )
+        root = {
+            GROUP: TensorDict._new_unsafe(group, batch_size=agent_shape, device=self.device),
+            STATE: torch.from_numpy(squeeze(tr.state)),
+            DONE: done,
+            TERMINATED: term,
+            TRUNCATED: trunc,
+        }
+        return TensorDict._new_unsafe(root, batch_size=bs, device=self.device)
 
     def _merge(self, rows: np.ndarray, tr: Transition | None) -> Transition:
         """The last transition of every sub-env, with ``tr`` at ``rows``; sub-envs not at ``rows``
-        (finished, waiting for their reset) keep their last state with zero reward and events."""
+        (finished, waiting for their reset) keep their last state with zero reward and events.
+        When ``rows`` are all sub-envs, ``tr`` itself (the core returns fresh arrays)."""
         last = self._last
-        if last is None:
+        if last is None or (tr is not None and len(rows) == self.core.store.n_sites):
             return tr
         out = Transition(
             observation=last.observation.copy(),
