@@ -23,7 +23,7 @@ from typing import Any, Mapping
 import numpy as np
 import torch
 from torchrl.collectors import Collector
-from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.data import TensorDictReplayBuffer
 from torchrl.record.loggers import CSVLogger
 from tqdm import tqdm
 
@@ -34,6 +34,7 @@ from .envs.keys import AGENT_REWARD, event_key, reward_term_key
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
 from .registry import ALGORITHMS
+from .replay import CompactTensorStorage
 from .transforms import with_reward
 
 CHECKPOINT_VERSION = 1
@@ -54,6 +55,7 @@ class TrainConfig:
     eval_seed: int = field(default=10_000, metadata={"range": (0, 2**31)})  # harness seed (disjoint from training)
     checkpoint_every: int = field(default=25, metadata={"range": (1, 10**9)})  # iterations between checkpoints
     seed: int = field(default=0, metadata={"range": (0, 2**31)})  # seeds networks, exploration and training episodes
+    threads: int = field(default=1, metadata={"range": (1, 1024)})  # torch intra-op threads (results do not depend on it)
     progress: bool = True  # progress bar
 
 
@@ -83,6 +85,7 @@ class Trainer:
     ) -> None:
         self.site, self.algo_name, self.algo_cfg = site, algo_name, algo_cfg
         self.reward_terms, self.cfg, self.run_dir = dict(reward_terms), train_cfg, Path(run_dir)
+        torch.set_num_threads(train_cfg.threads)  # see README, Throughput: more threads only slow these small networks down
         torch.manual_seed(train_cfg.seed)
         np.random.seed(train_cfg.seed)
         random.seed(train_cfg.seed)
@@ -93,7 +96,7 @@ class Trainer:
         core = base.core
         self.algo = learner(algo_cfg, base.n_agents, core.obs.size, core.sites[0].actions.n, self.env.full_action_spec_unbatched, core.obs.state_size)
         self.optimizer = torch.optim.Adam(self.algo.loss.parameters(), lr=algo_cfg.lr)
-        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(algo_cfg.buffer_size), batch_size=algo_cfg.batch_size)
+        self.buffer = TensorDictReplayBuffer(storage=CompactTensorStorage(algo_cfg.buffer_size), batch_size=algo_cfg.batch_size)
         self.state = RunState()
         self._resume: dict | None = None
         self.loggers = loggers if loggers is not None else [CSVLogger(exp_name="logs", log_dir=str(self.run_dir))]
