@@ -29,6 +29,7 @@ from tqdm import tqdm
 
 from .algos.iql import IQLConfig
 from .algos.learned import LearnedPolicy
+from .collection import collection_policy
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_REWARD, event_key, reward_term_key
 from .envs.torchrl_env import ConstructionTorchEnv
@@ -208,7 +209,7 @@ class Trainer:
         frames_per_batch = cfg.n_envs * cfg.steps_per_env
         collector = Collector(
             self.env,
-            self.algo.explore,
+            collection_policy(self.algo.explore),
             frames_per_batch=frames_per_batch,
             total_frames=frames_per_batch * remaining,
             reset_at_each_iter=True,
