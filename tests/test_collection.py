@@ -1,0 +1,67 @@
+import numpy as np
+import pytest
+import torch
+from torchrl.modules import MultiAgentMLP
+
+from arl.collection import StackedMLP, collection_policy, stackable
+from arl.envs.config import load_scenario
+from arl.registry import algorithm_config
+from arl.train import Trainer, TrainConfig
+
+PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
+
+
+@pytest.mark.parametrize("lead", [(), (1,), (8,), (256,), (3, 5)])
+@pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU])
+def test_stacked_mlp_equals_vmap_bit_for_bit(lead, activation):
+    torch.manual_seed(0)
+    net = MultiAgentMLP(13, 5, 4, centralized=False, share_params=False, depth=2, num_cells=32, activation_class=activation)
+    x = torch.randn(*lead, 4, 13)
+    with torch.no_grad():
+        assert torch.equal(StackedMLP(net)(x), net(x))
+
+
+def test_only_unshared_decentralized_networks_are_stacked():
+    assert stackable(MultiAgentMLP(5, 3, 4, centralized=False, share_params=False, depth=1, num_cells=8))
+    assert not stackable(MultiAgentMLP(5, 3, 4, centralized=False, share_params=True, depth=1, num_cells=8))
+    assert not stackable(MultiAgentMLP(5, 3, 4, centralized=True, share_params=False, depth=1, num_cells=8))
+    with pytest.raises(ValueError, match="StackedMLP"):
+        StackedMLP(MultiAgentMLP(5, 3, 4, centralized=False, share_params=True, depth=1, num_cells=8))
+
+
+def _trainer(tmp_path, name):
+    algo = algorithm_config(name, {"eps_frames": 500, "batch_size": 32, "updates_per_batch": 2, "num_cells": 32})
+    train = TrainConfig(n_envs=3, steps_per_env=8, iterations=3, eval_every=10, eval_episodes=1, checkpoint_every=10, progress=False)
+    return Trainer(load_scenario("site_small"), name, algo, PAPER, train, tmp_path, loggers=[])
+
+
+@pytest.mark.parametrize("name", ["iql", "qmix"])
+def test_training_equals_training_with_the_learners_own_policy(tmp_path, monkeypatch, name):
+    """The collection policy changes nothing: the same losses, parameters and replay contents as
+    collecting with the learner's own (vmap) policy through the same torchrl Collector."""
+    fast = _trainer(tmp_path / "fast", name)
+    fast.train()
+    monkeypatch.setattr("arl.train.collection_policy", lambda policy: policy)
+    plain = _trainer(tmp_path / "plain", name)
+    plain.train()
+    for key, value in plain.algo.loss.state_dict().items():
+        assert torch.equal(value, fast.algo.loss.state_dict()[key]), key
+    a, b = plain.buffer[:], fast.buffer[:]
+    assert len(plain.buffer) == len(fast.buffer) == 72
+    assert set(a.keys(True, True)) == set(b.keys(True, True))
+    for key in a.keys(True, True):
+        assert torch.equal(a.get(key), b.get(key)), key
+
+
+def test_collection_policy_shares_the_parameters(tmp_path):
+    t = _trainer(tmp_path, "iql")
+    policy = collection_policy(t.algo.explore)
+    td = t.env.reset()
+    with torch.no_grad():
+        for p in t.algo.qnet.parameters():
+            p.add_(0.5)  # an optimizer step changes the live parameters in place
+        ref = t.algo.policy(td.clone())
+        out = policy(td.clone())
+    value = ("agents", "action_value")
+    assert torch.equal(ref.get(value), out.get(value))
+    assert np.isfinite(out.get(value).numpy()).all()
