@@ -23,7 +23,7 @@ class CompactTensorStorage(LazyTensorStorage):
     def state_dict(self) -> dict[str, Any]:
         state = super().state_dict()
         if is_tensor_collection(self._storage):
-            state["_storage"] = self._storage[: len(self)].state_dict()
+            state["_storage"] = self._storage[: len(self)].clone().state_dict()  # a view would save all rows
         return state
 
     def load_state_dict(self, state_dict: dict[str, Any]) -> None:

@@ -18,7 +18,8 @@ def test_state_holds_only_the_filled_rows_and_restores_full_capacity():
     buf = _buffer(CompactTensorStorage(100))
     buf.extend(_data(10))
     state = buf.state_dict()
-    assert state["_storage"]["_storage"]["x"].shape[0] == 10
+    saved = state["_storage"]["_storage"]["x"]
+    assert saved.shape[0] == 10 and saved.untyped_storage().nbytes() == saved.numel() * saved.element_size()
     back = _buffer(CompactTensorStorage(100))
     back.load_state_dict(state)
     assert len(back) == 10 and torch.equal(back[:]["x"], buf[:]["x"])
