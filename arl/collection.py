@@ -1,5 +1,5 @@
-"""The collection policy of training: the learner's exploring policy with its per-robot networks
-evaluated as batched matrix products instead of through ``torch.vmap``.
+"""How training collects: the learner's exploring policy with its per-robot networks evaluated as
+batched matrix products instead of through ``torch.vmap``, on one torch thread.
 
 ``MultiAgentMLP(share_params=False)`` (``iql``, ``vdn``, ``qmix``: one network per robot) runs its
 MLP under ``torch.vmap`` over stacked parameters. vmap turns each ``Linear`` into a batched matmul
@@ -9,15 +9,27 @@ collected batch step. :class:`StackedMLP` does the same arithmetic on the same p
 live, so every optimizer step is seen) without vmap; ``tests/test_collection.py`` checks that its
 outputs equal vmap's bit for bit. The loss, target networks and evaluation keep the original
 modules.
+
+Collection's tensors have one row per robot of B sites (80 at 8 sites x 10 robots): too small for
+torch's intra-op parallelism to pay. On the 2-core dev machine a policy call on two threads was
+about 10% faster than on one while the machine was idle, and ten to twenty times slower while other
+processes kept the cores busy (the threads then wait for each other), so :func:`single_threaded`
+produces each batch on one thread, which costs little when idle and protects against the worst
+case; the updates run with the trainer's ``train.threads``. Results do not depend on the thread
+count (the tests compare runs).
 """
 
 from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Iterable, Iterator, TypeVar
 
 import torch
 from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequential
 from torch import nn
 from torchrl.modules import MultiAgentMLP
 
+T = TypeVar("T")
 ELEMENTWISE = (nn.Tanh, nn.ReLU, nn.ELU, nn.LeakyReLU, nn.Sigmoid, nn.Identity)  # act on each entry alone
 
 
@@ -64,3 +76,27 @@ def collection_policy(policy: TensorDictModuleBase) -> TensorDictModuleBase:
     if isinstance(policy, TensorDictModule) and stackable(policy.module):
         return TensorDictModule(StackedMLP(policy.module), in_keys=policy.in_keys, out_keys=policy.out_keys)
     return policy
+
+
+@contextmanager
+def torch_threads(n: int) -> Iterator[None]:
+    """torch's intra-op thread count set to ``n`` inside the block and restored after it."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+def single_threaded(batches: Iterable[T]) -> Iterator[T]:
+    """The items of ``batches``, each produced with torch on one thread (what the caller does
+    between items runs with its own setting)."""
+    items = iter(batches)
+    end = object()
+    while True:
+        with torch_threads(1):
+            item = next(items, end)
+        if item is end:
+            return
+        yield item

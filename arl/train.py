@@ -29,7 +29,7 @@ from tqdm import tqdm
 
 from .algos.iql import IQLConfig
 from .algos.learned import LearnedPolicy
-from .collection import collection_policy
+from .collection import collection_policy, single_threaded
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_REWARD, event_key, reward_term_key
 from .envs.torchrl_env import ConstructionTorchEnv
@@ -56,7 +56,7 @@ class TrainConfig:
     eval_seed: int = field(default=10_000, metadata={"range": (0, 2**31)})  # harness seed (disjoint from training)
     checkpoint_every: int = field(default=25, metadata={"range": (1, 10**9)})  # iterations between checkpoints
     seed: int = field(default=0, metadata={"range": (0, 2**31)})  # seeds networks, exploration and training episodes
-    threads: int = field(default=1, metadata={"range": (1, 1024)})  # torch intra-op threads (results do not depend on it)
+    threads: int = field(default=0, metadata={"range": (0, 1024)})  # torch intra-op threads of the updates (0: torch's default)
     progress: bool = True  # progress bar
 
 
@@ -86,7 +86,8 @@ class Trainer:
     ) -> None:
         self.site, self.algo_name, self.algo_cfg = site, algo_name, algo_cfg
         self.reward_terms, self.cfg, self.run_dir = dict(reward_terms), train_cfg, Path(run_dir)
-        torch.set_num_threads(train_cfg.threads)  # see README, Throughput: more threads only slow these small networks down
+        if train_cfg.threads:  # collection always runs on one (arl/collection.py)
+            torch.set_num_threads(train_cfg.threads)
         torch.manual_seed(train_cfg.seed)
         np.random.seed(train_cfg.seed)
         random.seed(train_cfg.seed)
@@ -219,7 +220,7 @@ class Trainer:
         bar = tqdm(total=cfg.iterations, initial=self.state.iteration, disable=not cfg.progress, desc=f"{self.algo_name} {self.site.name}")
         start = time.perf_counter() - self.state.wall_s
         try:
-            for data in collector:
+            for data in single_threaded(collector):
                 self.buffer.extend(data.reshape(-1))
                 self.state.frames += data.numel()
                 self.algo.exploration.step(data.numel())

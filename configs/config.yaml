@@ -29,7 +29,7 @@ train:  # arl train (arl/train.py TrainConfig)
   eval_episodes: 5  # episodes per evaluation
   eval_seed: 10000  # harness seed of those evaluations (training episodes use other seeds)
   checkpoint_every: 25  # iterations between checkpoints (and at the end, and on Ctrl-C)
-  threads: 1  # torch intra-op threads; more only slow the small networks down (README, Throughput)
+  threads: 0  # torch intra-op threads of the updates (0: torch's default; collection always uses one)
   progress: true
 logger:
   csv: true  # always written: RUN/logs/scalars/<group>/<name>.csv

@@ -3,7 +3,7 @@ import pytest
 import torch
 from torchrl.modules import MultiAgentMLP
 
-from arl.collection import StackedMLP, collection_policy, stackable
+from arl.collection import StackedMLP, collection_policy, single_threaded, stackable
 from arl.envs.config import load_scenario
 from arl.registry import algorithm_config
 from arl.train import Trainer, TrainConfig
@@ -65,3 +65,22 @@ def test_collection_policy_shares_the_parameters(tmp_path):
     value = ("agents", "action_value")
     assert torch.equal(ref.get(value), out.get(value))
     assert np.isfinite(out.get(value).numpy()).all()
+
+
+def test_single_threaded_produces_each_item_on_one_thread():
+    seen = []
+
+    def items():
+        for i in range(3):
+            seen.append(torch.get_num_threads())
+            yield i
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        outside = []
+        for item in single_threaded(items()):
+            outside.append(torch.get_num_threads())
+        assert seen == [1, 1, 1] and outside == [2, 2, 2] and item == 2
+    finally:
+        torch.set_num_threads(before)
