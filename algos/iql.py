@@ -17,15 +17,17 @@ from typing import Any
 import numpy as np
 import torch
 from tensordict import TensorDictBase
-from tensordict.nn import TensorDictModule, TensorDictSequential
+from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequential
 from torch import nn
-from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.data import TensorDictReplayBuffer
 from torchrl.modules import EGreedyModule, MultiAgentMLP, QValueModule
 from torchrl.objectives import DQNLoss, HardUpdate, LossModule, SoftUpdate, ValueEstimators
 
 from ..envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSERVATION, AGENT_REWARD, AGENT_TERMINATED, GROUP
 from ..envs.schema import ConfigError, param
+from .collection import collection_policy
 from .learner import EnvDims, Learner, TrainingError
+from .replay import CompactTensorStorage
 
 ACTION_VALUE = (GROUP, "action_value")
 CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
@@ -98,7 +100,8 @@ class ValueLearner(Learner):
         else:
             self.target = HardUpdate(self.loss, value_network_update_interval=cfg.hard_period)
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)
-        self.buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(cfg.buffer_size), batch_size=cfg.batch_size)
+        self.buffer = TensorDictReplayBuffer(storage=CompactTensorStorage(cfg.buffer_size), batch_size=cfg.batch_size)
+        self._collect = collection_policy(self.explore)
         self._updates = 0
 
     def make_loss(self, action_spec, n_agents: int, state_size: int) -> LossModule:
@@ -106,8 +109,9 @@ class ValueLearner(Learner):
 
     # ------------------------------------------------------------------ Learner
     @property
-    def collect_policy(self) -> TensorDictSequential:
-        return self.explore
+    def collect_policy(self) -> TensorDictModuleBase:
+        """The exploring policy with the per-robot networks as one batched matmul (same values)."""
+        return self._collect
 
     def observe(self, frames: TensorDictBase) -> None:
         self.buffer.extend(frames)

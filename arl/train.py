@@ -41,6 +41,7 @@ from tqdm import tqdm
 from .algos.learned import LearnedPolicy
 from .algos.learner import EnvDims, Learner, TrainingError
 from .envs.codes import Event
+from .algos.collection import single_threaded
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_REWARD, event_key, reward_term_key
 from .envs.schema import param
@@ -108,6 +109,7 @@ class TrainConfig:
     checkpoint_every: int = param(25, ge=1, le=10**9)  # iterations between checkpoints
     time_budget: float = param(0.0, ge=0.0, le=math.inf)  # wall s of this call, then stop at a boundary (0: none)
     seed: int = param(0, ge=0, le=2**31)  # seeds networks, exploration and training episodes
+    threads: int = param(0, ge=0, le=1024)  # torch intra-op threads of the updates (0: torch's default)
     progress: bool = True  # progress bar
 
 
@@ -137,6 +139,8 @@ class Trainer:
     ) -> None:
         self.site, self.algo_name, self.algo_cfg = site, algo_name, algo_cfg
         self.reward_terms, self.cfg, self.run_dir = dict(reward_terms), train_cfg, Path(run_dir)
+        if train_cfg.threads:  # collection always runs on one (algos/collection.py)
+            torch.set_num_threads(train_cfg.threads)
         torch.manual_seed(train_cfg.seed)
         np.random.seed(train_cfg.seed)
         random.seed(train_cfg.seed)
@@ -265,7 +269,7 @@ class Trainer:
         bar = tqdm(total=cfg.iterations, initial=self.state.iteration, disable=not cfg.progress, desc=f"{self.algo_name} {self.site.name}")
         start = time.perf_counter() - self.state.wall_s
         try:
-            for data in collector:
+            for data in single_threaded(collector):
                 self.algo.observe(data.reshape(-1))
                 self.state.frames += data.numel()
                 metrics = self._update()

@@ -29,8 +29,6 @@ class SiteCallbacks(Protocol):
 
     def next_waypoint(self, r: int) -> None: ...
 
-    def physics_step(self, cmd: np.ndarray, h: float) -> None: ...
-
     def check_battery(self) -> None: ...
 
     def handle_arrivals(self, arrived: np.ndarray, give_up: np.ndarray) -> None: ...
@@ -71,9 +69,7 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
             for b, r in zip(*np.nonzero(passed)):
                 sites[b].next_waypoint(int(r))
         k.command(*command)
-        substep = h.tolist()
-        for b in order[:n_stepped].tolist():
-            sites[b].physics_step(cmd[b], substep[b])
+        store.worlds.step(order, n_stepped, h, cmd, store.pos, store.vel)
         if k.accrue(*accrue):
             for b in np.flatnonzero(dying.any(axis=1)):
                 sites[b].check_battery()

@@ -166,7 +166,7 @@ class Site:
             self.space.add(body, shape)
             self.bodies.append(body)
         self.markers: dict[int, pymunk.Shape] = {}
-        self.robot_bodies = RobotBodies(self.space, self.bodies)
+        self.robot_bodies = RobotBodies(self.space, self.bodies, self.store.worlds, self.row)
         self.state.pos[:] = positions
         self.state.vel[:] = 0.0
     def _spawn_positions(self) -> np.ndarray:
@@ -290,11 +290,6 @@ class Site:
         self.state.has_more[r] = len(path) > 1
 
     # ------------------------------------------------------------------ called by physics.advance
-    def physics_step(self, cmd: np.ndarray, h: float) -> None:
-        """Command the robots' velocities (n, 2), step this site's pymunk world by ``h`` seconds
-        and read back where the robots are and how fast they go."""
-        self.robot_bodies.step(cmd, h, self.state.pos, self.state.vel)
-
     def next_waypoint(self, r: int) -> None:
         """Robot ``r`` passed its intermediate waypoint: head for the next one."""
         self.paths[r].pop(0)

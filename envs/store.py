@@ -5,7 +5,8 @@ axis: ``store.battery`` is ``(B, n_robots)``. A :class:`~arl.envs.site.Site` hol
 its row (``store.row(b)``), so its per-robot event logic (claims, arrivals, timers, faults) reads
 and writes the shared arrays in place, while the physics between decision epochs
 (:func:`arl.envs.physics.advance`), the offers, the action masks and the observations run as one
-vectorized pass over all B sites. The store holds arrays and the scenario's static part only; it
+vectorized pass over all B sites. The store holds arrays, the scenario's static part and the
+sites' pymunk worlds (:class:`~arl.envs.bodies.RobotWorlds`, stepped in one compiled loop); it
 knows nothing of the Site objects.
 """
 
@@ -16,6 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .bodies import RobotWorlds
 from .codes import DOWN
 from .config import SiteConfig
 from .scenario import Scenario
@@ -27,10 +29,12 @@ __all__ = ["GLOBAL_HEAD", "SiteStore", "global_vectors"]
 
 @dataclass(frozen=True, init=False, eq=False, repr=False)
 class SiteStore(SiteState):
-    """Every state field as one ``(n_sites, *shape)`` array, plus the scenario they belong to."""
+    """Every state field as one ``(n_sites, *shape)`` array, plus the scenario they belong to and
+    the pymunk worlds of the sites, which :func:`~arl.envs.physics.advance` steps together."""
 
     scenario: Scenario
     n_sites: int
+    worlds: RobotWorlds
 
     def __init__(self, cfg: SiteConfig, structure: Structure, n_sites: int) -> None:
         scenario = Scenario(cfg, structure)
@@ -42,6 +46,7 @@ class SiteStore(SiteState):
         for f in STATE_FIELDS:
             if not f.spec.reset:
                 getattr(self, f.name)[...] = scenario.parameters[f.name]
+        object.__setattr__(self, "worlds", RobotWorlds(n_sites, cfg.n_robots))
 
     def row(self, b: int) -> SiteState:
         """Views of site ``b``'s row of every array (0-d views for per-site scalars)."""

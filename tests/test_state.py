@@ -34,7 +34,7 @@ def test_every_field_is_declared_with_unit_and_meaning():
 def test_store_arrays_have_the_declared_shapes_and_nothing_else():
     core = BatchCore(load_scenario("site_small"), n_sites=3)
     store, dims = core.store, core.store.scenario.dims
-    assert set(vars(store)) == {"scenario", "n_sites"}  # every array is a declared field
+    assert set(vars(store)) == {"scenario", "n_sites", "worlds"}  # every array is a declared field
     for f in STATE_FIELDS:
         arr = getattr(store, f.name)
         assert arr.shape == (3, *dims.shape(f.spec.axes)) and arr.dtype == f.dtype, f.name
