@@ -104,7 +104,8 @@ def bench_pettingzoo(scenario: str, seconds: float) -> dict:
 
 
 def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
-    env = arl.make_env(scenario, batch_size=(batch,) if batch > 1 else ())
+    # the bare env (reward=None), as before rewards moved to transforms; train_throughput.py times them
+    env = arl.make_env(scenario, batch_size=(batch,) if batch > 1 else (), reward=None)
     env.set_seed(0)
     gen = torch.Generator().manual_seed(0)
     state = {"td": env.reset()}
@@ -152,7 +153,7 @@ def soak(scenario: str, episodes: int, batch: int) -> dict:
     after each finished one; growth is measured from episode ``SOAK_BASELINE`` to the last."""
     if episodes <= SOAK_BASELINE:
         raise SystemExit(f"--soak: must be more than {SOAK_BASELINE} episodes, got {episodes}")
-    env = arl.make_env(scenario, batch_size=(batch,) if batch > 1 else ())
+    env = arl.make_env(scenario, batch_size=(batch,) if batch > 1 else (), reward=None)
     env.set_seed(0)
     gen = torch.Generator().manual_seed(0)
     td = env.reset()
