@@ -1,8 +1,10 @@
 """Compiled (numba) kernels of the lock-step physics pass over the (B, N) robot arrays.
 
-:func:`arl.envs.physics.advance` calls these once per substep, in the order below; between them
-it runs the per-site Python callbacks (pymunk's step, passed waypoints, depleted batteries,
-arrivals, due timers). Each kernel is a plain loop over sites and robots and does, robot by robot,
+Every substep runs the kernels below in their order; between them come the per-site Python
+callbacks (pymunk's step, passed waypoints, depleted batteries, arrivals, due timers).
+:func:`substep` chains them in one call, from a given stage up to the next point that needs
+Python: :func:`arl.envs.physics.advance` calls it once per substep and once more per kind of
+event that substep raised (a numba call costs about 0.1 µs per argument). Each kernel is a plain loop over sites and robots and does, robot by robot,
 the arithmetic of the numpy formulation it replaced, in the same order, so trajectories stay
 bit-identical. Flags for the callbacks come back in preallocated boolean arrays, and a kernel
 returns whether any is set.
@@ -33,6 +35,11 @@ _SIN_SIDE = float(np.sin(np.array([SIDESTEP_ANGLE]))[0])
 _IDLE = int(Status.IDLE)
 _TO_SITE = int(Status.TO_SITE)
 _CHARGING = int(Status.CHARGING)
+
+# stages of a substep at which :func:`substep` starts, in their order
+PLAN, COMMAND, ACCRUE, ARRIVALS, DUE = range(5)
+# what :func:`substep` stopped for, besides a count (>= 0) of sites whose worlds step now
+DONE, PASSED, DYING, ARRIVED, TIMERS = -1, -2, -3, -4, -5
 
 
 @njit
@@ -206,15 +213,66 @@ def stalls_and_arrivals(status, h, stepped, moving, speed, vel, pos, goal, goal_
     return found
 
 
+# what is due at a site, as bits of ``due_sites``' codes
+DUE_FAULT, DUE_BROADCAST, DUE_TIMER = 1, 2, 4
+
+
 @njit
 def due_sites(active, clock, timer_end, next_fault, next_broadcast, due):
-    """Active sites with a timer, fault or broadcast due now; returns whether any."""
+    """Active sites with a timer, fault or broadcast due now: ``due[b]`` is the sum of the
+    ``DUE_*`` bits of what is due at site ``b`` (0 for an inactive site); returns whether any."""
     found = False
     for b in range(active.shape[0]):
+        due[b] = 0
+        if not active[b]:
+            continue
         now = clock[b] + EPS
-        d = next_fault[b] <= now or next_broadcast[b] <= now
+        if next_fault[b] <= now:
+            due[b] |= DUE_FAULT
+        if next_broadcast[b] <= now:
+            due[b] |= DUE_BROADCAST
         for r in range(timer_end.shape[1]):
-            d |= timer_end[b, r] <= now
-        due[b] = d and active[b]
-        found |= due[b]
+            if timer_end[b, r] <= now:
+                due[b] |= DUE_TIMER
+                break
+        found |= due[b] != 0
     return found
+
+@njit
+def substep(stage, n_stepped, status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault,
+            next_broadcast, dt, active, h, stepped, moving, order, has_more, waypoint, pos, passed, vel,
+            waypoint_rest, sidestep_until, side_sign, v_max, a_max, cmd, speed, prev2, mass, energy, battery,
+            phase_time, idle_power, charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying,
+            goal, goal_radius, task, block_xy, reach, stall_time, pose_stall, errand_stall, arrived, give_up, due):
+    """Run the kernels from ``stage`` on, substep after substep, until Python is needed: return
+    how many sites' worlds step now (their commands are set; after the step, resume at
+    ``ACCRUE``), ``PASSED``, ``DYING``, ``ARRIVED`` or ``TIMERS`` when the kernel of that name
+    flagged robots or sites (resume at the next stage), or ``DONE``. ``n_stepped`` (one int)
+    keeps the count of the substep under way between calls."""
+    while True:
+        if stage == PLAN:
+            n_stepped[0] = plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault,
+                                next_broadcast, dt, active, h, stepped, moving, order)
+            if n_stepped[0] < 0:
+                return DONE
+            stage = COMMAND
+            if passed_waypoints(moving, has_more, waypoint, pos, passed):
+                return PASSED
+        if stage == COMMAND:
+            command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h, v_max, a_max,
+                    cmd, speed, prev2)
+            return n_stepped[0]
+        if stage == ACCRUE:
+            stage = ARRIVALS
+            if accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time, idle_power,
+                      charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying):
+                return DYING
+        if stage == ARRIVALS:
+            stage = DUE
+            if stalls_and_arrivals(status, h, stepped, moving, speed, vel, pos, goal, goal_radius, task, block_xy,
+                                   reach, clock, stall_time, pose_stall, errand_stall, sidestep_until, arrived,
+                                   give_up):
+                return ARRIVED
+        stage = PLAN
+        if due_sites(active, clock, timer_end, next_fault, next_broadcast, due):
+            return TIMERS

@@ -31,9 +31,11 @@ class SiteCallbacks(Protocol):
 
     def check_battery(self) -> None: ...
 
-    def handle_arrivals(self, arrived: np.ndarray, give_up: np.ndarray) -> None: ...
+    def arrive(self, r: int) -> None: ...
 
-    def process_timers(self) -> None: ...
+    def give_up(self, r: int) -> None: ...
+
+    def process_timers(self, due: int) -> None: ...
 
 
 def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, SiteCallbacks], rows: np.ndarray) -> None:
@@ -46,36 +48,50 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
     active = np.zeros(shape[0], dtype=bool)
     active[rows] = True
     h = np.zeros(shape[0])
-    stepped, due = np.zeros(shape[0], dtype=bool), np.zeros(shape[0], dtype=bool)
+    stepped = np.zeros(shape[0], dtype=bool)
+    due = np.zeros(shape[0], dtype=np.int64)
     order = np.zeros(shape[0], dtype=np.int64)
+    n_stepped = np.zeros(1, dtype=np.int64)
     moving, passed, dying, arrived, give_up = (np.zeros(shape, dtype=bool) for _ in range(5))
     speed, prev2 = np.zeros(shape), np.zeros(shape)
     cmd = np.zeros((*shape, 2))
     energy = cfg.energy
-    plan = (store.status, store.clock, t_end, store.placed, sc.n_blocks, store.time_limit,
-            store.timer_end, store.next_fault, store.next_broadcast, cfg.physics.dt, active, h, stepped, moving, order)
-    waypoints = (moving, store.has_more, store.waypoint, store.pos, passed)
-    command = (moving, store.waypoint, store.pos, store.vel, store.waypoint_rest, store.clock, store.sidestep_until,
-               store.side_sign, h, store.max_speed, store.max_accel, cmd, speed, prev2)
-    accrue = (active, store.status, h, stepped, moving, cmd, prev2, store.mass, store.energy, store.battery,
-              store.phase_time, energy.idle_power, cfg.site.charge_power, store.battery_capacity,
-              energy.rolling_coeff, energy.gravity, store.drive_efficiency, dying)
-    arrivals = (store.status, h, stepped, moving, speed, store.vel, store.pos, store.goal, store.goal_radius,
-                store.task, sc.layout.block_xy, cfg.robot.reach, store.clock, store.stall_time, store.pose_stall,
-                store.errand_stall, store.sidestep_until, arrived, give_up)
-    timers = (active, store.clock, store.timer_end, store.next_fault, store.next_broadcast, due)
-    while (n_stepped := k.plan(*plan)) >= 0:
-        if k.passed_waypoints(*waypoints):
-            for b, r in zip(*np.nonzero(passed)):
-                sites[b].next_waypoint(int(r))
-        k.command(*command)
-        store.worlds.step(order, n_stepped, h, cmd, store.pos, store.vel)
-        if k.accrue(*accrue):
-            for b in np.flatnonzero(dying.any(axis=1)):
+    args = (n_stepped, store.status, store.clock, t_end, store.placed, sc.n_blocks, store.time_limit, store.timer_end,
+            store.next_fault, store.next_broadcast, cfg.physics.dt, active, h, stepped, moving, order, store.has_more,
+            store.waypoint, store.pos, passed, store.vel, store.waypoint_rest, store.sidestep_until, store.side_sign,
+            store.max_speed, store.max_accel, cmd, speed, prev2, store.mass, store.energy, store.battery,
+            store.phase_time, energy.idle_power, cfg.site.charge_power, store.battery_capacity, energy.rolling_coeff,
+            energy.gravity, store.drive_efficiency, dying, store.goal, store.goal_radius, store.task,
+            sc.layout.block_xy, cfg.robot.reach, store.stall_time, store.pose_stall, store.errand_stall, arrived,
+            give_up, due)
+    stage = k.PLAN
+    while (code := k.substep(stage, *args)) != k.DONE:
+        if code >= 0:
+            if code:
+                store.worlds.step(order, code, h, cmd, store.pos, store.vel)
+            stage = k.ACCRUE
+        elif code == k.PASSED:
+            for b, r in _pairs(passed):
+                sites[b].next_waypoint(r)
+            stage = k.COMMAND
+        elif code == k.DYING:
+            for b in dying.any(axis=1).nonzero()[0].tolist():
                 sites[b].check_battery()
-        if k.stalls_and_arrivals(*arrivals):
-            for b in np.flatnonzero((arrived | give_up).any(axis=1)):
-                sites[b].handle_arrivals(np.flatnonzero(arrived[b]), np.flatnonzero(give_up[b]))
-        if k.due_sites(*timers):
-            for b in np.flatnonzero(due):
-                sites[b].process_timers()
+            stage = k.ARRIVALS
+        elif code == k.ARRIVED:
+            # sites are independent: each one's arrivals, then its give-ups, in robot order
+            for b, r in _pairs(arrived):
+                sites[b].arrive(r)
+            for b, r in _pairs(give_up):
+                sites[b].give_up(r)
+            stage = k.DUE
+        else:
+            for b in due.nonzero()[0].tolist():
+                sites[b].process_timers(int(due[b]))
+            stage = k.PLAN
+
+
+def _pairs(flags: np.ndarray) -> zip:
+    """(site, robot) index pairs, as Python ints, of the set entries of (B, n) ``flags``."""
+    b, r = flags.nonzero()
+    return zip(b.tolist(), r.tolist())

@@ -26,6 +26,7 @@ from .bodies import RobotBodies
 from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, ActionLayout, BlockState, Event, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
+from .kernels import DUE_BROADCAST, DUE_FAULT, DUE_TIMER
 from .kernels import EPS as _EPS
 from .layout import SiteLayout
 from .masks import refresh_masks
@@ -295,21 +296,15 @@ class Site:
         self.paths[r].pop(0)
         self._set_waypoint(r)
 
-    def handle_arrivals(self, arrived: np.ndarray, give_up: np.ndarray) -> None:
-        """Robots that reached their goal start their next phase; robots stalled too long on one
-        errand give it up (the task became impossible) and need a decision."""
-        for r in arrived:
-            self._arrive(int(r))
-        for r in give_up:
-            self._give_up(int(r))
-
     def check_battery(self) -> None:
         """Clamp batteries to [0, capacity]; a robot whose battery ran out is dead."""
         np.clip(self.state.battery, 0.0, self.state.battery_capacity, out=self.state.battery)
         for r in np.flatnonzero((self.state.battery <= 0.0) & ~DOWN[self.state.status]):
             self._take_down(int(r), Status.DEAD)
 
-    def _give_up(self, r: int) -> None:
+    def give_up(self, r: int) -> None:
+        """Robot ``r`` stalled too long on one errand: it gives it up (the task became impossible)
+        and needs a decision."""
         self._abandon(r, Status.IDLE)
         self.state.gave_up[...] += 1
 
@@ -321,7 +316,8 @@ class Site:
         self._stop(r, status)
         self.state.timer_end[r] = np.inf
 
-    def _arrive(self, r: int) -> None:
+    def arrive(self, r: int) -> None:
+        """Robot ``r`` reached its goal: it starts its next phase."""
         st = self.state.status[r]
         if st == Status.TO_DEPOT:
             self._join_queue(r, self.depot_queue[self.state.depot[r]], Status.QUEUE_DEPOT)
@@ -364,13 +360,17 @@ class Site:
                 rate = cfg.site.charge_power - cfg.energy.idle_power
                 self.state.timer_end[r] = self.time + (self.state.battery_capacity[r] - self.state.battery[r]) / rate
 
-    def process_timers(self) -> None:
-        """Fire what is due now: faults, broadcasts, and the timers of timed phases."""
-        self._process_faults()
-        self._process_broadcasts()
-        due = np.flatnonzero(self.state.timer_end <= self.time + _EPS)
-        for r in due:
-            r = int(r)
+    def process_timers(self, due: int) -> None:
+        """Fire what is due now: faults, broadcasts, and the timers of timed phases; ``due`` holds
+        the :mod:`~arl.envs.kernels` ``DUE_*`` bits of the kinds due (a fault never makes a timer
+        due, it may cancel one)."""
+        if due & DUE_FAULT:
+            self._process_faults()
+        if due & DUE_BROADCAST:
+            self._process_broadcasts()
+        if not due & DUE_TIMER:
+            return
+        for r in (self.state.timer_end <= self.time + _EPS).nonzero()[0].tolist():
             self.state.timer_end[r] = np.inf
             st = self.state.status[r]
             if st == Status.PICKING:
