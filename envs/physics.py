@@ -21,7 +21,7 @@ from typing import Mapping, Protocol, Sequence
 import numpy as np
 
 from . import kernels as k
-from .store import SiteStore
+from .store import SiteStore, global_vectors
 
 
 class SiteCallbacks(Protocol):
@@ -35,7 +35,11 @@ class SiteCallbacks(Protocol):
 
     def give_up(self, r: int) -> None: ...
 
-    def process_timers(self, due: int) -> None: ...
+    def process_faults(self) -> None: ...
+
+    def broadcast(self, progress: np.ndarray) -> None: ...
+
+    def process_timers(self) -> None: ...
 
 
 def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, SiteCallbacks], rows: np.ndarray) -> None:
@@ -85,9 +89,15 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
             for b, r in _pairs(give_up):
                 sites[b].give_up(r)
             stage = k.DUE
-        else:
-            for b in due.nonzero()[0].tolist():
-                sites[b].process_timers(int(due[b]))
+        else:  # each site: its faults, then its broadcasts (of the progress after them), then its timers
+            for b in _due(due, k.DUE_FAULT):
+                sites[b].process_faults()
+            heard = _due(due, k.DUE_BROADCAST)
+            if heard:
+                for b, progress in zip(heard, global_vectors(store, heard)):
+                    sites[b].broadcast(progress)
+            for b in _due(due, k.DUE_TIMER):
+                sites[b].process_timers()
             stage = k.PLAN
 
 
@@ -95,3 +105,8 @@ def _pairs(flags: np.ndarray) -> zip:
     """(site, robot) index pairs, as Python ints, of the set entries of (B, n) ``flags``."""
     b, r = flags.nonzero()
     return zip(b.tolist(), r.tolist())
+
+
+def _due(due: np.ndarray, kind: int) -> list[int]:
+    """The sites whose ``due`` codes (:func:`~arl.envs.kernels.due_sites`) have the bit ``kind``."""
+    return (due & kind).nonzero()[0].tolist()

@@ -26,7 +26,6 @@ from .bodies import RobotBodies
 from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, ActionLayout, BlockState, Event, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
-from .kernels import DUE_BROADCAST, DUE_FAULT, DUE_TIMER
 from .kernels import EPS as _EPS
 from .layout import SiteLayout
 from .masks import refresh_masks
@@ -137,7 +136,7 @@ class Site:
         self._fault_events = self.faults.events()
         self._fault_i = 0
         self._sync_next_fault()
-        self._process_broadcasts()
+        self.broadcast(global_vectors(self.store, [self.row])[0])
         self._step_events = self._zero_events()
         compute_offers(self.store, [self.row])
         refresh_masks(self.store, [self.row])
@@ -360,16 +359,9 @@ class Site:
                 rate = cfg.site.charge_power - cfg.energy.idle_power
                 self.state.timer_end[r] = self.time + (self.state.battery_capacity[r] - self.state.battery[r]) / rate
 
-    def process_timers(self, due: int) -> None:
-        """Fire what is due now: faults, broadcasts, and the timers of timed phases; ``due`` holds
-        the :mod:`~arl.envs.kernels` ``DUE_*`` bits of the kinds due (a fault never makes a timer
-        due, it may cancel one)."""
-        if due & DUE_FAULT:
-            self._process_faults()
-        if due & DUE_BROADCAST:
-            self._process_broadcasts()
-        if not due & DUE_TIMER:
-            return
+    def process_timers(self) -> None:
+        """Fire the timers of timed phases that are due now (after the site's due faults and
+        broadcasts)."""
         for r in (self.state.timer_end <= self.time + _EPS).nonzero()[0].tolist():
             self.state.timer_end[r] = np.inf
             st = self.state.status[r]
@@ -481,7 +473,8 @@ class Site:
         self.space.add(body, *body.shapes)
         self.robot_bodies.refresh()
 
-    def _process_faults(self) -> None:
+    def process_faults(self) -> None:
+        """Apply the fault schedule's events that are due now: failures, repairs, deaths."""
         while self._fault_i < len(self._fault_events) and self._fault_events[self._fault_i][0] <= self.time + _EPS:
             _, r, kind = self._fault_events[self._fault_i]
             self._fault_i += 1
@@ -499,15 +492,16 @@ class Site:
         events, i = self._fault_events, self._fault_i
         self.state.next_fault[...] = events[i][0] if i < len(events) else np.inf
 
-    def _process_broadcasts(self) -> None:
-        """Broadcast the true global progress to every robot that hears it, as often as is due."""
+    def broadcast(self, progress: np.ndarray) -> None:
+        """Broadcast ``progress``, the site's true global progress now (its row of
+        :func:`~arl.envs.store.global_vectors`), to every robot that hears it, as often as is due."""
         st = self.state
         while st.next_broadcast <= self.time + _EPS:
             heard = self.rng_comm.random(self.n) >= self.cfg.faults.comm_dropout
             heard &= ~DOWN[st.status]
             if st.next_broadcast == 0.0:
                 heard[:] = True
-            st.snapshot[heard] = global_vectors(self.store, [self.row])[0]
+            st.snapshot[heard] = progress
             st.snapshot_time[heard] = self.time
             st.next_broadcast[...] += self.cfg.obs.broadcast_period
 
