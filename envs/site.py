@@ -57,13 +57,27 @@ def step_sites(
     actions = np.asarray(actions, dtype=np.int64).reshape(mask.shape[:2])
     legal = np.take_along_axis(mask, np.clip(actions, 0, act.n - 1)[..., None], axis=-1)[..., 0]
     legal &= (actions >= 0) & (actions < act.n)
-    fallback = np.where(store.status[rows] == Status.IDLE, np.where(mask[..., act.wait], act.wait, act.recharge), act.cont)
+    deciding = store.status[rows] == Status.IDLE
+    fallback = np.where(deciding, np.where(mask[..., act.wait], act.wait, act.recharge), act.cont)
     actions = np.where(legal, actions, fallback)
-    invalid = (~legal).sum(axis=1).tolist()
-    for b, a, bad in zip(rows.tolist(), actions, invalid):
-        sites[b].begin_step(a, bad)
+    store.invalid_actions[rows] += (~legal).sum(axis=1)
+    counters = np.zeros((len(rows), len(EVENT_NAMES), store.status.shape[1]))
+    energy0, placed0, clock0 = store.energy[rows].sum(axis=2), store.placed[rows], store.clock[rows]
+    events = [dict(zip(EVENT_NAMES, c)) for c in counters]
+    for b, ev in zip(rows.tolist(), events):
+        sites[b].events = ev
+    waiting = deciding & (actions == act.wait)  # waits touch nothing a claim or recharge reads
+    wb, wr = waiting.nonzero()
+    store.status[rows[wb], wr] = Status.WAITING
+    store.timer_end[rows[wb], wr] = store.clock[rows[wb]] + store.scenario.cfg.task.wait_time
+    tasked = deciding & ((actions < act.k) | (actions == act.recharge))
+    for i in tasked.any(axis=1).nonzero()[0].tolist():
+        sites[int(rows[i])].apply_actions(actions[i], tasked[i].nonzero()[0].tolist())
     advance(store, sites, rows[~(store.status[rows] == Status.IDLE).any(axis=1)])
-    events = [sites[b].end_step() for b in rows.tolist()]
+    column = EVENT_NAMES.index
+    counters[:, column(Event.ELAPSED)] = (store.clock[rows] - clock0)[:, None]
+    counters[:, column(Event.ENERGY)] = store.energy[rows].sum(axis=2) - energy0
+    counters[:, column(Event.TEAM_PROGRESS)] = ((store.placed[rows] - placed0) / store.scenario.n_blocks)[:, None]
     compute_offers(store, rows)
     refresh_masks(store, rows)
     return events
@@ -80,7 +94,7 @@ class Site:
     Python objects: the pymunk world (``space``, ``bodies``, ``markers``, ``robot_bodies``), each
     robot's remaining waypoints (``paths``), the depot and charger queues, the fault schedule and
     its cursor, the random streams of the episode (``rng_init``, ``rng_fault``, ``rng_comm``,
-    ``rng_noise``), and the current step's event counters.
+    ``rng_noise``), and the current step's event counters (``events``: name -> (n,) array).
     """
 
     def __init__(self, cfg: SiteConfig, structure: Structure | None = None, store: SiteStore | None = None, row: int = 0) -> None:
@@ -137,7 +151,7 @@ class Site:
         self._fault_i = 0
         self._sync_next_fault()
         self.broadcast(global_vectors(self.store, [self.row])[0])
-        self._step_events = self._zero_events()
+        self.events = self._zero_events()
         compute_offers(self.store, [self.row])
         refresh_masks(self.store, [self.row])
 
@@ -209,45 +223,24 @@ class Site:
         """Apply one action per robot, advance to the next decision epoch, return event counters."""
         return step_sites(self.store, {self.row: self}, [self.row], np.asarray(actions)[None])[0]
 
-    def begin_step(self, actions: np.ndarray, invalid: int) -> None:
-        """First half of a step (see :func:`step_sites`): apply the actions, already made legal
-        (``invalid`` of them were not and were replaced by a wait, recharge or continue)."""
-        self._step_events = self._zero_events()
-        self._energy0 = self.state.energy.sum(axis=1)
-        self._placed0 = self.n_placed
-        self._t0 = self.time
-        self.state.invalid_actions[...] += invalid
-        self._apply_actions(actions)
-
-    def end_step(self) -> dict[str, np.ndarray]:
-        """Second half of a step, after the physics advanced: the step's event counters."""
-        ev = self._step_events
-        ev[Event.ELAPSED][:] = self.time - self._t0
-        ev[Event.ENERGY][:] = self.state.energy.sum(axis=1) - self._energy0
-        ev[Event.TEAM_PROGRESS][:] = (self.n_placed - self._placed0) / self.n_blocks
-        return ev
-
-    def _apply_actions(self, actions: np.ndarray) -> None:
-        deciding = np.flatnonzero(self.needs_decision)
+    def apply_actions(self, actions: np.ndarray, robots: list[int]) -> None:
+        """The claims and recharges among ``actions`` (already legal) of the deciding ``robots``,
+        in robot order (:func:`step_sites` applies the waits)."""
         claims: dict[int, list[int]] = {}
-        for r in deciding:
+        for r in robots:
             a = int(actions[r])
             if a < self.k:
-                claims.setdefault(int(self.state.offers[r, a]), []).append(int(r))
-            elif a == self.actions.wait:
-                self.state.status[r] = Status.WAITING
-                self.state.timer_end[r] = self.time + self.cfg.task.wait_time
-            elif a == self.actions.recharge:
-                self._start_recharge(int(r))
-        slot_of = {int(r): int(actions[r]) for r in deciding}
-        for task, robots in claims.items():
+                claims.setdefault(int(self.state.offers[r, a]), []).append(r)
+            else:
+                self._start_recharge(r)
+        for task, claimants in claims.items():
             if self.cfg.decision.tie_break == "eta":
-                robots.sort(key=lambda r: (self.state.offer_eta[r, slot_of[r]], r))
-            winner, losers = robots[0], robots[1:]
+                claimants.sort(key=lambda r: (self.state.offer_eta[r, actions[r]], r))
+            winner, losers = claimants[0], claimants[1:]
             for r in losers:
-                self._step_events[Event.CONFLICTS][r] += 1
+                self.events[Event.CONFLICTS][r] += 1
                 self.state.conflicts[...] += 1
-            self._claim(winner, task, int(self.state.offer_depot[winner, slot_of[winner]]))
+            self._claim(winner, task, int(self.state.offer_depot[winner, actions[winner]]))
 
     def _claim(self, r: int, task: int, depot: int) -> None:
         lay = self.layout
@@ -402,8 +395,8 @@ class Site:
             st.block_state[up] = BlockState.OPEN
         if sc.block_z[t] == 0:
             self._add_block_shape(t)
-        self._step_events[Event.TASKS_COMPLETED][r] += 1
-        self._step_events[Event.PROGRESS][r] += 1.0 / self.n_blocks
+        self.events[Event.TASKS_COMPLETED][r] += 1
+        self.events[Event.PROGRESS][r] += 1.0 / self.n_blocks
         self.state.pose_users[self.state.pose[r]] -= 1
         self._unload(r)
         self.state.status[r] = Status.IDLE
