@@ -331,8 +331,7 @@ class Site:
     def _stop(self, r: int, status: int) -> None:
         self.state.status[r] = status
         self.paths[r] = []
-        self.state.vel[r] = 0.0
-        self.bodies[r].velocity = (0.0, 0.0)
+        self.state.vel[r] = 0.0  # its body's: the world's next step commands every body's velocity (0 here)
 
     def _join_queue(self, r: int, queue: list[int], status: int) -> None:
         self._stop(r, status)

@@ -71,7 +71,7 @@ def global_vectors(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.nda
     out[:, 0] = placed
     out[:, 1] = np.divide(store.stab_num[rows], den, out=np.ones(len(rows)), where=den != 0)
     out[:, 2] = 1.0 - placed
-    out[:, 3] = (~DOWN[store.status[rows]]).mean(axis=1)
+    out[:, 3] = (~DOWN[store.status[rows]]).sum(axis=1) / store.status.shape[1]  # the mean, without np.mean's overhead
     out[:, 4] = store.clock[rows] / store.time_limit[rows]
     np.divide(store.bin_placed[rows], sc.bin_total, out=out[:, GLOBAL_HEAD:], where=sc.bin_total > 0)
     return out
