@@ -4,8 +4,10 @@ Every substep runs the kernels below in their order; between them come the per-s
 callbacks (pymunk's step, passed waypoints, depleted batteries, arrivals, due timers).
 :func:`substep` chains them in one call, from a given stage up to the next point that needs
 Python: :func:`arl.envs.physics.advance` calls it once per substep and once more per kind of
-event that substep raised (a numba call costs about 0.1 µs per argument). Each kernel is a plain loop over sites and robots and does, robot by robot,
-the arithmetic of the numpy formulation it replaced, in the same order, so trajectories stay
+event that substep raised (a numba call costs about 0.1 µs per argument). The kernels visit only
+the live sites, those not yet at their epoch (about a fifth of a B=64 batch in the average
+substep). Each kernel is a plain loop over sites and robots and does, robot by robot, the
+arithmetic of the numpy formulation it replaced, in the same order, so trajectories stay
 bit-identical. Flags for the callbacks come back in preallocated boolean arrays, and a kernel
 returns whether any is set.
 """
@@ -43,27 +45,32 @@ DONE, PASSED, DYING, ARRIVED, TIMERS = -1, -2, -3, -4, -5
 
 
 @njit
-def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast, dt,
-         active, h, stepped, moving, order):
-    """Drop sites that reached their epoch from ``active``; for the rest pick the substep ``h``:
-    ``dt`` (capped at the time limit) while a robot moves, else a jump to the next timer, fault or
-    broadcast. ``stepped`` marks sites whose pymunk world steps, ``moving`` their moving robots.
-    Returns how many sites step (their indices lead ``order``), or -1 once no site is active."""
-    any_active = False
+def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast, dt, live,
+         counts, h, stepped, moving, order, passed, dying, arrived, give_up, due):
+    """Drop the sites that reached their epoch from the live sites ``live[:counts[1]]`` (ascending),
+    clearing their flags; for the rest pick the substep ``h``: ``dt`` (capped at the time limit)
+    while a robot moves, else a jump to the next timer, fault or broadcast. ``stepped`` marks sites
+    whose pymunk world steps, ``moving`` their moving robots; ``counts[0]`` becomes how many sites
+    step (their indices lead ``order``). Returns whether any site is still live."""
+    n_live = 0
     n_stepped = 0
-    for b in range(status.shape[0]):
+    for i in range(counts[1]):
+        b = live[i]
         stepped[b] = False
         moving[b, :] = False
         h[b] = 0.0
-        if not active[b]:
-            continue
         idle = False
         for r in range(status.shape[1]):
             idle |= status[b, r] == _IDLE
         if idle or not (clock[b] < t_end[b] - EPS) or placed[b] >= n_blocks:
-            active[b] = False
+            passed[b, :] = False
+            dying[b, :] = False
+            arrived[b, :] = False
+            give_up[b, :] = False
+            due[b] = 0
             continue
-        any_active = True
+        live[n_live] = b
+        n_live += 1
         in_motion = False
         for r in range(status.shape[1]):
             if MOVING[status[b, r]]:
@@ -79,14 +86,16 @@ def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fau
         else:
             nxt = min(min(timer_end[b].min(), next_fault[b]), next_broadcast[b])
             h[b] = max(min(nxt, t_end[b]) - clock[b], 0.0)
-    return n_stepped if any_active else -1
+    counts[0] = n_stepped
+    counts[1] = n_live
+    return n_live > 0
 
 
 @njit
-def passed_waypoints(moving, has_more, waypoint, pos, passed):
+def passed_waypoints(live, n_live, moving, has_more, waypoint, pos, passed):
     """Moving robots within ``WAYPOINT_RADIUS`` of an intermediate waypoint; returns whether any."""
     found = False
-    for b in range(moving.shape[0]):
+    for b in live[:n_live]:
         for r in range(moving.shape[1]):
             passed[b, r] = False
             if moving[b, r] and has_more[b, r]:
@@ -98,12 +107,12 @@ def passed_waypoints(moving, has_more, waypoint, pos, passed):
 
 
 @njit
-def command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h, v_max, a_max,
+def command(live, n_live, moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h, v_max, a_max,
             cmd, speed, prev2):
     """Commanded velocities toward each moving robot's waypoint within its speed and acceleration
     limits (``v_max``, ``a_max``: (B, N)), slowing to stop at the goal (rotated while side-stepping); also the target speed and
     the speed^2 before the substep. Robots that do not move get zeros."""
-    for b in range(moving.shape[0]):
+    for b in live[:n_live]:
         for r in range(moving.shape[1]):
             vx, vy = vel[b, r, 0], vel[b, r, 1]
             prev2[b, r] = vx * vx + vy * vy
@@ -127,18 +136,16 @@ def command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, si
 
 
 @njit
-def accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time, idle_power,
+def accrue(live, n_live, status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time, idle_power,
            charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying):
     """Idle power, drive energy (rolling resistance at the commanded speed plus any gain in kinetic
     energy, with the carried mass, through the robot's drive efficiency), charging and phase clocks
-    over each active site's ``h`` seconds; batteries are kept within [0, capacity] (``capacity``
+    over each live site's ``h`` seconds; batteries are kept within [0, capacity] (``capacity``
     and ``drive_efficiency``: (B, N)). ``dying`` marks
     robots whose battery ran out; returns whether any."""
     found = False
-    for b in range(status.shape[0]):
+    for b in live[:n_live]:
         dying[b, :] = False
-        if not active[b]:
-            continue
         hb = h[b]
         for r in range(status.shape[1]):
             st = status[b, r]
@@ -165,14 +172,14 @@ def accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery
 
 
 @njit
-def stalls_and_arrivals(status, h, stepped, moving, speed, vel, pos, goal, goal_radius, task, block_xy, reach,
+def stalls_and_arrivals(live, n_live, status, h, stepped, moving, speed, vel, pos, goal, goal_radius, task, block_xy, reach,
                         clock, stall_time, pose_stall, errand_stall, sidestep_until, arrived, give_up):
     """Stall timers of moving robots that barely move (stalled for ``STALL_TIME`` s, a robot
     side-steps for ``SIDESTEP_TIME`` s); advance the clocks by ``h``; then mark robots that reached
     their goal (a placing robot also when stalled near its pose with the block in reach) and robots
     stalled on one errand for ``ERRAND_TIMEOUT`` s. Returns whether any robot was marked."""
     found = False
-    for b in range(status.shape[0]):
+    for b in live[:n_live]:
         hb = h[b]
         for r in range(status.shape[1]):
             arrived[b, r] = False
@@ -218,14 +225,12 @@ DUE_FAULT, DUE_BROADCAST, DUE_TIMER = 1, 2, 4
 
 
 @njit
-def due_sites(active, clock, timer_end, next_fault, next_broadcast, due):
-    """Active sites with a timer, fault or broadcast due now: ``due[b]`` is the sum of the
-    ``DUE_*`` bits of what is due at site ``b`` (0 for an inactive site); returns whether any."""
+def due_sites(live, n_live, clock, timer_end, next_fault, next_broadcast, due):
+    """Live sites with a timer, fault or broadcast due now: ``due[b]`` is the sum of the
+    ``DUE_*`` bits of what is due at site ``b``; returns whether any."""
     found = False
-    for b in range(active.shape[0]):
+    for b in live[:n_live]:
         due[b] = 0
-        if not active[b]:
-            continue
         now = clock[b] + EPS
         if next_fault[b] <= now:
             due[b] |= DUE_FAULT
@@ -239,40 +244,40 @@ def due_sites(active, clock, timer_end, next_fault, next_broadcast, due):
     return found
 
 @njit
-def substep(stage, n_stepped, status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault,
-            next_broadcast, dt, active, h, stepped, moving, order, has_more, waypoint, pos, passed, vel,
+def substep(stage, counts, live, status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault,
+            next_broadcast, dt, h, stepped, moving, order, has_more, waypoint, pos, passed, vel,
             waypoint_rest, sidestep_until, side_sign, v_max, a_max, cmd, speed, prev2, mass, energy, battery,
             phase_time, idle_power, charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying,
             goal, goal_radius, task, block_xy, reach, stall_time, pose_stall, errand_stall, arrived, give_up, due):
     """Run the kernels from ``stage`` on, substep after substep, until Python is needed: return
     how many sites' worlds step now (their commands are set; after the step, resume at
     ``ACCRUE``), ``PASSED``, ``DYING``, ``ARRIVED`` or ``TIMERS`` when the kernel of that name
-    flagged robots or sites (resume at the next stage), or ``DONE``. ``n_stepped`` (one int)
-    keeps the count of the substep under way between calls."""
+    flagged robots or sites (resume at the next stage), or ``DONE``. Only the sites
+    ``live[:counts[1]]`` (ascending) take part; ``counts[0]`` keeps the count of the substep under
+    way between calls. Flags of sites that are not live stay clear."""
     while True:
         if stage == PLAN:
-            n_stepped[0] = plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault,
-                                next_broadcast, dt, active, h, stepped, moving, order)
-            if n_stepped[0] < 0:
+            if not plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast,
+                        dt, live, counts, h, stepped, moving, order, passed, dying, arrived, give_up, due):
                 return DONE
             stage = COMMAND
-            if passed_waypoints(moving, has_more, waypoint, pos, passed):
+            if passed_waypoints(live, counts[1], moving, has_more, waypoint, pos, passed):
                 return PASSED
         if stage == COMMAND:
-            command(moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h, v_max, a_max,
-                    cmd, speed, prev2)
-            return n_stepped[0]
+            command(live, counts[1], moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h,
+                    v_max, a_max, cmd, speed, prev2)
+            return counts[0]
         if stage == ACCRUE:
             stage = ARRIVALS
-            if accrue(active, status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time, idle_power,
-                      charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying):
+            if accrue(live, counts[1], status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time,
+                      idle_power, charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying):
                 return DYING
         if stage == ARRIVALS:
             stage = DUE
-            if stalls_and_arrivals(status, h, stepped, moving, speed, vel, pos, goal, goal_radius, task, block_xy,
-                                   reach, clock, stall_time, pose_stall, errand_stall, sidestep_until, arrived,
-                                   give_up):
+            if stalls_and_arrivals(live, counts[1], status, h, stepped, moving, speed, vel, pos, goal, goal_radius,
+                                   task, block_xy, reach, clock, stall_time, pose_stall, errand_stall,
+                                   sidestep_until, arrived, give_up):
                 return ARRIVED
         stage = PLAN
-        if due_sites(active, clock, timer_end, next_fault, next_broadcast, due):
+        if due_sites(live, counts[1], clock, timer_end, next_fault, next_broadcast, due):
             return TIMERS

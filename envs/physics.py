@@ -49,19 +49,19 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
     cfg = sc.cfg
     shape = store.status.shape
     t_end = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
-    active = np.zeros(shape[0], dtype=bool)
-    active[rows] = True
+    live = np.zeros(shape[0], dtype=np.int64)
+    live[: len(rows)] = np.sort(rows)
+    counts = np.array([0, len(rows)])  # sites stepping in the substep under way, sites live
     h = np.zeros(shape[0])
     stepped = np.zeros(shape[0], dtype=bool)
     due = np.zeros(shape[0], dtype=np.int64)
     order = np.zeros(shape[0], dtype=np.int64)
-    n_stepped = np.zeros(1, dtype=np.int64)
     moving, passed, dying, arrived, give_up = (np.zeros(shape, dtype=bool) for _ in range(5))
     speed, prev2 = np.zeros(shape), np.zeros(shape)
     cmd = np.zeros((*shape, 2))
     energy = cfg.energy
-    args = (n_stepped, store.status, store.clock, t_end, store.placed, sc.n_blocks, store.time_limit, store.timer_end,
-            store.next_fault, store.next_broadcast, cfg.physics.dt, active, h, stepped, moving, order, store.has_more,
+    args = (counts, live, store.status, store.clock, t_end, store.placed, sc.n_blocks, store.time_limit, store.timer_end,
+            store.next_fault, store.next_broadcast, cfg.physics.dt, h, stepped, moving, order, store.has_more,
             store.waypoint, store.pos, passed, store.vel, store.waypoint_rest, store.sidestep_until, store.side_sign,
             store.max_speed, store.max_accel, cmd, speed, prev2, store.mass, store.energy, store.battery,
             store.phase_time, energy.idle_power, cfg.site.charge_power, store.battery_capacity, energy.rolling_coeff,
