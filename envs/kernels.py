@@ -244,17 +244,25 @@ def due_sites(live, n_live, clock, timer_end, next_fault, next_broadcast, due):
     return found
 
 @njit
-def substep(stage, counts, live, status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault,
-            next_broadcast, dt, h, stepped, moving, order, has_more, waypoint, pos, passed, vel,
-            waypoint_rest, sidestep_until, side_sign, v_max, a_max, cmd, speed, prev2, mass, energy, battery,
-            phase_time, idle_power, charge_power, capacity, rolling_coeff, gravity, drive_efficiency, dying,
-            goal, goal_radius, task, block_xy, reach, stall_time, pose_stall, errand_stall, arrived, give_up, due):
+def substep(stage, counts, index, status, clock, times, placed, n_blocks, time_limit, timer_end, next_fault,
+            next_broadcast, params, stepped, flags, has_more, waypoint, pos, vel, waypoint_rest, sidestep_until,
+            side_sign, v_max, a_max, cmd, speeds, mass, energy, battery, phase_time, capacity, drive_efficiency,
+            goal, goal_radius, task, block_xy, stall_time, pose_stall, errand_stall):
     """Run the kernels from ``stage`` on, substep after substep, until Python is needed: return
     how many sites' worlds step now (their commands are set; after the step, resume at
     ``ACCRUE``), ``PASSED``, ``DYING``, ``ARRIVED`` or ``TIMERS`` when the kernel of that name
-    flagged robots or sites (resume at the next stage), or ``DONE``. Only the sites
+    flagged robots or sites (resume at the next stage), or ``DONE``. Only the live sites
     ``live[:counts[1]]`` (ascending) take part; ``counts[0]`` keeps the count of the substep under
-    way between calls. Flags of sites that are not live stay clear."""
+    way between calls. Flags of sites that are not live stay clear. The kernels' arrays come
+    stacked, each call's arguments cost time: ``index`` is (order, due, live), ``times`` (t_end,
+    h), ``flags`` (moving, passed, dying, arrived, give_up), ``speeds`` (speed, prev2) and
+    ``params`` (dt, idle_power, charge_power, rolling_coeff, gravity, reach)."""
+    order, due, live = index[0], index[1], index[2]
+    t_end, h = times[0], times[1]
+    moving, passed, dying, arrived, give_up = flags[0], flags[1], flags[2], flags[3], flags[4]
+    speed, prev2 = speeds[0], speeds[1]
+    dt, idle_power, charge_power, rolling_coeff, gravity, reach = (params[0], params[1], params[2], params[3],
+                                                                   params[4], params[5])
     while True:
         if stage == PLAN:
             if not plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast,

@@ -48,26 +48,26 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
     sc = store.scenario
     cfg = sc.cfg
     shape = store.status.shape
-    t_end = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
-    live = np.zeros(shape[0], dtype=np.int64)
+    index = np.zeros((3, shape[0]), dtype=np.int64)  # order, due, live: as kernels.substep takes them
+    order, due, live = index
     live[: len(rows)] = np.sort(rows)
     counts = np.array([0, len(rows)])  # sites stepping in the substep under way, sites live
-    h = np.zeros(shape[0])
+    times = np.zeros((2, shape[0]))  # t_end, h
+    times[0] = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
+    h = times[1]
     stepped = np.zeros(shape[0], dtype=bool)
-    due = np.zeros(shape[0], dtype=np.int64)
-    order = np.zeros(shape[0], dtype=np.int64)
-    moving, passed, dying, arrived, give_up = (np.zeros(shape, dtype=bool) for _ in range(5))
-    speed, prev2 = np.zeros(shape), np.zeros(shape)
+    flags = np.zeros((5, *shape), dtype=bool)
+    passed, dying, arrived, give_up = flags[1:]
     cmd = np.zeros((*shape, 2))
     energy = cfg.energy
-    args = (counts, live, store.status, store.clock, t_end, store.placed, sc.n_blocks, store.time_limit, store.timer_end,
-            store.next_fault, store.next_broadcast, cfg.physics.dt, h, stepped, moving, order, store.has_more,
-            store.waypoint, store.pos, passed, store.vel, store.waypoint_rest, store.sidestep_until, store.side_sign,
-            store.max_speed, store.max_accel, cmd, speed, prev2, store.mass, store.energy, store.battery,
-            store.phase_time, energy.idle_power, cfg.site.charge_power, store.battery_capacity, energy.rolling_coeff,
-            energy.gravity, store.drive_efficiency, dying, store.goal, store.goal_radius, store.task,
-            sc.layout.block_xy, cfg.robot.reach, store.stall_time, store.pose_stall, store.errand_stall, arrived,
-            give_up, due)
+    params = np.array([cfg.physics.dt, energy.idle_power, cfg.site.charge_power, energy.rolling_coeff, energy.gravity,
+                       cfg.robot.reach], dtype=float)
+    args = (counts, index, store.status, store.clock, times, store.placed, sc.n_blocks, store.time_limit,
+            store.timer_end, store.next_fault, store.next_broadcast, params, stepped, flags, store.has_more,
+            store.waypoint, store.pos, store.vel, store.waypoint_rest, store.sidestep_until, store.side_sign,
+            store.max_speed, store.max_accel, cmd, np.zeros((2, *shape)), store.mass, store.energy, store.battery,
+            store.phase_time, store.battery_capacity, store.drive_efficiency, store.goal, store.goal_radius,
+            store.task, sc.layout.block_xy, store.stall_time, store.pose_stall, store.errand_stall)
     stage = k.PLAN
     while (code := k.substep(stage, *args)) != k.DONE:
         if code >= 0:
