@@ -26,6 +26,7 @@ from .bodies import RobotBodies
 from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, ActionLayout, BlockState, Event, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
+from .jit import length
 from .kernels import EPS as _EPS
 from .layout import SiteLayout
 from .masks import refresh_masks
@@ -279,7 +280,8 @@ class Site:
     def _set_waypoint(self, r: int) -> None:
         path = self.paths[r]
         self.state.waypoint[r] = path[0]
-        self.state.waypoint_rest[r] = sum(float(np.linalg.norm(b - a)) for a, b in zip(path, path[1:]))
+        rest = (length(float(b[0] - a[0]), float(b[1] - a[1])) for a, b in zip(path, path[1:]))  # np.linalg.norm's values
+        self.state.waypoint_rest[r] = sum(rest)
         self.state.has_more[r] = len(path) > 1
 
     # ------------------------------------------------------------------ called by physics.advance
