@@ -21,7 +21,7 @@ from typing import Mapping, Protocol, Sequence
 import numpy as np
 
 from . import kernels as k
-from .store import SiteStore
+from .store import SiteStore, global_vectors
 
 
 class SiteCallbacks(Protocol):
@@ -31,7 +31,13 @@ class SiteCallbacks(Protocol):
 
     def check_battery(self) -> None: ...
 
-    def handle_arrivals(self, arrived: np.ndarray, give_up: np.ndarray) -> None: ...
+    def arrive(self, r: int) -> None: ...
+
+    def give_up(self, r: int) -> None: ...
+
+    def process_faults(self) -> None: ...
+
+    def broadcast(self, progress: np.ndarray) -> None: ...
 
     def process_timers(self) -> None: ...
 
@@ -42,40 +48,65 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
     sc = store.scenario
     cfg = sc.cfg
     shape = store.status.shape
-    t_end = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
-    active = np.zeros(shape[0], dtype=bool)
-    active[rows] = True
-    h = np.zeros(shape[0])
-    stepped, due = np.zeros(shape[0], dtype=bool), np.zeros(shape[0], dtype=bool)
-    order = np.zeros(shape[0], dtype=np.int64)
-    moving, passed, dying, arrived, give_up = (np.zeros(shape, dtype=bool) for _ in range(5))
-    speed, prev2 = np.zeros(shape), np.zeros(shape)
+    index = np.zeros((3, shape[0]), dtype=np.int64)  # order, due, live: as kernels.substep takes them
+    order, due, live = index
+    live[: len(rows)] = np.sort(rows)
+    counts = np.array([0, len(rows)])  # sites stepping in the substep under way, sites live
+    times = np.zeros((2, shape[0]))  # t_end, h
+    times[0] = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
+    h = times[1]
+    stepped = np.zeros(shape[0], dtype=bool)
+    flags = np.zeros((5, *shape), dtype=bool)
+    passed, dying, arrived, give_up = flags[1:]
     cmd = np.zeros((*shape, 2))
     energy = cfg.energy
-    plan = (store.status, store.clock, t_end, store.placed, sc.n_blocks, store.time_limit,
-            store.timer_end, store.next_fault, store.next_broadcast, cfg.physics.dt, active, h, stepped, moving, order)
-    waypoints = (moving, store.has_more, store.waypoint, store.pos, passed)
-    command = (moving, store.waypoint, store.pos, store.vel, store.waypoint_rest, store.clock, store.sidestep_until,
-               store.side_sign, h, store.max_speed, store.max_accel, cmd, speed, prev2)
-    accrue = (active, store.status, h, stepped, moving, cmd, prev2, store.mass, store.energy, store.battery,
-              store.phase_time, energy.idle_power, cfg.site.charge_power, store.battery_capacity,
-              energy.rolling_coeff, energy.gravity, store.drive_efficiency, dying)
-    arrivals = (store.status, h, stepped, moving, speed, store.vel, store.pos, store.goal, store.goal_radius,
-                store.task, sc.layout.block_xy, cfg.robot.reach, store.clock, store.stall_time, store.pose_stall,
-                store.errand_stall, store.sidestep_until, arrived, give_up)
-    timers = (active, store.clock, store.timer_end, store.next_fault, store.next_broadcast, due)
-    while (n_stepped := k.plan(*plan)) >= 0:
-        if k.passed_waypoints(*waypoints):
-            for b, r in zip(*np.nonzero(passed)):
-                sites[b].next_waypoint(int(r))
-        k.command(*command)
-        store.worlds.step(order, n_stepped, h, cmd, store.pos, store.vel)
-        if k.accrue(*accrue):
-            for b in np.flatnonzero(dying.any(axis=1)):
+    params = np.array([cfg.physics.dt, energy.idle_power, cfg.site.charge_power, energy.rolling_coeff, energy.gravity,
+                       cfg.robot.reach], dtype=float)
+    args = (counts, index, store.status, store.clock, times, store.placed, sc.n_blocks, store.time_limit,
+            store.timer_end, store.next_fault, store.next_broadcast, params, stepped, flags, store.has_more,
+            store.waypoint, store.pos, store.vel, store.waypoint_rest, store.sidestep_until, store.side_sign,
+            store.max_speed, store.max_accel, cmd, np.zeros((2, *shape)), store.mass, store.energy, store.battery,
+            store.phase_time, store.battery_capacity, store.drive_efficiency, store.goal, store.goal_radius,
+            store.task, sc.layout.block_xy, store.stall_time, store.pose_stall, store.errand_stall)
+    stage = k.PLAN
+    while (code := k.substep(stage, *args)) != k.DONE:
+        if code >= 0:
+            if code:
+                store.worlds.step(order, code, h, cmd, store.pos, store.vel)
+            stage = k.ACCRUE
+        elif code == k.PASSED:
+            for b, r in _pairs(passed):
+                sites[b].next_waypoint(r)
+            stage = k.COMMAND
+        elif code == k.DYING:
+            for b in dying.any(axis=1).nonzero()[0].tolist():
                 sites[b].check_battery()
-        if k.stalls_and_arrivals(*arrivals):
-            for b in np.flatnonzero((arrived | give_up).any(axis=1)):
-                sites[b].handle_arrivals(np.flatnonzero(arrived[b]), np.flatnonzero(give_up[b]))
-        if k.due_sites(*timers):
-            for b in np.flatnonzero(due):
+            stage = k.ARRIVALS
+        elif code == k.ARRIVED:
+            # sites are independent: each one's arrivals, then its give-ups, in robot order
+            for b, r in _pairs(arrived):
+                sites[b].arrive(r)
+            for b, r in _pairs(give_up):
+                sites[b].give_up(r)
+            stage = k.DUE
+        else:  # each site: its faults, then its broadcasts (of the progress after them), then its timers
+            for b in _due(due, k.DUE_FAULT):
+                sites[b].process_faults()
+            heard = _due(due, k.DUE_BROADCAST)
+            if heard:
+                for b, progress in zip(heard, global_vectors(store, heard)):
+                    sites[b].broadcast(progress)
+            for b in _due(due, k.DUE_TIMER):
                 sites[b].process_timers()
+            stage = k.PLAN
+
+
+def _pairs(flags: np.ndarray) -> zip:
+    """(site, robot) index pairs, as Python ints, of the set entries of (B, n) ``flags``."""
+    b, r = flags.nonzero()
+    return zip(b.tolist(), r.tolist())
+
+
+def _due(due: np.ndarray, kind: int) -> list[int]:
+    """The sites whose ``due`` codes (:func:`~arl.envs.kernels.due_sites`) have the bit ``kind``."""
+    return (due & kind).nonzero()[0].tolist()

@@ -26,6 +26,7 @@ from .bodies import RobotBodies
 from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, ActionLayout, BlockState, Event, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
+from .jit import length
 from .kernels import EPS as _EPS
 from .layout import SiteLayout
 from .masks import refresh_masks
@@ -57,13 +58,27 @@ def step_sites(
     actions = np.asarray(actions, dtype=np.int64).reshape(mask.shape[:2])
     legal = np.take_along_axis(mask, np.clip(actions, 0, act.n - 1)[..., None], axis=-1)[..., 0]
     legal &= (actions >= 0) & (actions < act.n)
-    fallback = np.where(store.status[rows] == Status.IDLE, np.where(mask[..., act.wait], act.wait, act.recharge), act.cont)
+    deciding = store.status[rows] == Status.IDLE
+    fallback = np.where(deciding, np.where(mask[..., act.wait], act.wait, act.recharge), act.cont)
     actions = np.where(legal, actions, fallback)
-    invalid = (~legal).sum(axis=1).tolist()
-    for b, a, bad in zip(rows.tolist(), actions, invalid):
-        sites[b].begin_step(a, bad)
+    store.invalid_actions[rows] += (~legal).sum(axis=1)
+    counters = np.zeros((len(rows), len(EVENT_NAMES), store.status.shape[1]))
+    energy0, placed0, clock0 = store.energy[rows].sum(axis=2), store.placed[rows], store.clock[rows]
+    events = [dict(zip(EVENT_NAMES, c)) for c in counters]
+    for b, ev in zip(rows.tolist(), events):
+        sites[b].events = ev
+    waiting = deciding & (actions == act.wait)  # waits touch nothing a claim or recharge reads
+    wb, wr = waiting.nonzero()
+    store.status[rows[wb], wr] = Status.WAITING
+    store.timer_end[rows[wb], wr] = store.clock[rows[wb]] + store.scenario.cfg.task.wait_time
+    tasked = deciding & ((actions < act.k) | (actions == act.recharge))
+    for i in tasked.any(axis=1).nonzero()[0].tolist():
+        sites[int(rows[i])].apply_actions(actions[i], tasked[i].nonzero()[0].tolist())
     advance(store, sites, rows[~(store.status[rows] == Status.IDLE).any(axis=1)])
-    events = [sites[b].end_step() for b in rows.tolist()]
+    column = EVENT_NAMES.index
+    counters[:, column(Event.ELAPSED)] = (store.clock[rows] - clock0)[:, None]
+    counters[:, column(Event.ENERGY)] = store.energy[rows].sum(axis=2) - energy0
+    counters[:, column(Event.TEAM_PROGRESS)] = ((store.placed[rows] - placed0) / store.scenario.n_blocks)[:, None]
     compute_offers(store, rows)
     refresh_masks(store, rows)
     return events
@@ -80,7 +95,7 @@ class Site:
     Python objects: the pymunk world (``space``, ``bodies``, ``markers``, ``robot_bodies``), each
     robot's remaining waypoints (``paths``), the depot and charger queues, the fault schedule and
     its cursor, the random streams of the episode (``rng_init``, ``rng_fault``, ``rng_comm``,
-    ``rng_noise``), and the current step's event counters.
+    ``rng_noise``), and the current step's event counters (``events``: name -> (n,) array).
     """
 
     def __init__(self, cfg: SiteConfig, structure: Structure | None = None, store: SiteStore | None = None, row: int = 0) -> None:
@@ -136,8 +151,8 @@ class Site:
         self._fault_events = self.faults.events()
         self._fault_i = 0
         self._sync_next_fault()
-        self._process_broadcasts()
-        self._step_events = self._zero_events()
+        self.broadcast(global_vectors(self.store, [self.row])[0])
+        self.events = self._zero_events()
         compute_offers(self.store, [self.row])
         refresh_masks(self.store, [self.row])
 
@@ -209,45 +224,24 @@ class Site:
         """Apply one action per robot, advance to the next decision epoch, return event counters."""
         return step_sites(self.store, {self.row: self}, [self.row], np.asarray(actions)[None])[0]
 
-    def begin_step(self, actions: np.ndarray, invalid: int) -> None:
-        """First half of a step (see :func:`step_sites`): apply the actions, already made legal
-        (``invalid`` of them were not and were replaced by a wait, recharge or continue)."""
-        self._step_events = self._zero_events()
-        self._energy0 = self.state.energy.sum(axis=1)
-        self._placed0 = self.n_placed
-        self._t0 = self.time
-        self.state.invalid_actions[...] += invalid
-        self._apply_actions(actions)
-
-    def end_step(self) -> dict[str, np.ndarray]:
-        """Second half of a step, after the physics advanced: the step's event counters."""
-        ev = self._step_events
-        ev[Event.ELAPSED][:] = self.time - self._t0
-        ev[Event.ENERGY][:] = self.state.energy.sum(axis=1) - self._energy0
-        ev[Event.TEAM_PROGRESS][:] = (self.n_placed - self._placed0) / self.n_blocks
-        return ev
-
-    def _apply_actions(self, actions: np.ndarray) -> None:
-        deciding = np.flatnonzero(self.needs_decision)
+    def apply_actions(self, actions: np.ndarray, robots: list[int]) -> None:
+        """The claims and recharges among ``actions`` (already legal) of the deciding ``robots``,
+        in robot order (:func:`step_sites` applies the waits)."""
         claims: dict[int, list[int]] = {}
-        for r in deciding:
+        for r in robots:
             a = int(actions[r])
             if a < self.k:
-                claims.setdefault(int(self.state.offers[r, a]), []).append(int(r))
-            elif a == self.actions.wait:
-                self.state.status[r] = Status.WAITING
-                self.state.timer_end[r] = self.time + self.cfg.task.wait_time
-            elif a == self.actions.recharge:
-                self._start_recharge(int(r))
-        slot_of = {int(r): int(actions[r]) for r in deciding}
-        for task, robots in claims.items():
+                claims.setdefault(int(self.state.offers[r, a]), []).append(r)
+            else:
+                self._start_recharge(r)
+        for task, claimants in claims.items():
             if self.cfg.decision.tie_break == "eta":
-                robots.sort(key=lambda r: (self.state.offer_eta[r, slot_of[r]], r))
-            winner, losers = robots[0], robots[1:]
+                claimants.sort(key=lambda r: (self.state.offer_eta[r, actions[r]], r))
+            winner, losers = claimants[0], claimants[1:]
             for r in losers:
-                self._step_events[Event.CONFLICTS][r] += 1
+                self.events[Event.CONFLICTS][r] += 1
                 self.state.conflicts[...] += 1
-            self._claim(winner, task, int(self.state.offer_depot[winner, slot_of[winner]]))
+            self._claim(winner, task, int(self.state.offer_depot[winner, actions[winner]]))
 
     def _claim(self, r: int, task: int, depot: int) -> None:
         lay = self.layout
@@ -286,7 +280,8 @@ class Site:
     def _set_waypoint(self, r: int) -> None:
         path = self.paths[r]
         self.state.waypoint[r] = path[0]
-        self.state.waypoint_rest[r] = sum(float(np.linalg.norm(b - a)) for a, b in zip(path, path[1:]))
+        rest = (length(float(b[0] - a[0]), float(b[1] - a[1])) for a, b in zip(path, path[1:]))  # np.linalg.norm's values
+        self.state.waypoint_rest[r] = sum(rest)
         self.state.has_more[r] = len(path) > 1
 
     # ------------------------------------------------------------------ called by physics.advance
@@ -295,21 +290,15 @@ class Site:
         self.paths[r].pop(0)
         self._set_waypoint(r)
 
-    def handle_arrivals(self, arrived: np.ndarray, give_up: np.ndarray) -> None:
-        """Robots that reached their goal start their next phase; robots stalled too long on one
-        errand give it up (the task became impossible) and need a decision."""
-        for r in arrived:
-            self._arrive(int(r))
-        for r in give_up:
-            self._give_up(int(r))
-
     def check_battery(self) -> None:
         """Clamp batteries to [0, capacity]; a robot whose battery ran out is dead."""
         np.clip(self.state.battery, 0.0, self.state.battery_capacity, out=self.state.battery)
         for r in np.flatnonzero((self.state.battery <= 0.0) & ~DOWN[self.state.status]):
             self._take_down(int(r), Status.DEAD)
 
-    def _give_up(self, r: int) -> None:
+    def give_up(self, r: int) -> None:
+        """Robot ``r`` stalled too long on one errand: it gives it up (the task became impossible)
+        and needs a decision."""
         self._abandon(r, Status.IDLE)
         self.state.gave_up[...] += 1
 
@@ -321,7 +310,8 @@ class Site:
         self._stop(r, status)
         self.state.timer_end[r] = np.inf
 
-    def _arrive(self, r: int) -> None:
+    def arrive(self, r: int) -> None:
+        """Robot ``r`` reached its goal: it starts its next phase."""
         st = self.state.status[r]
         if st == Status.TO_DEPOT:
             self._join_queue(r, self.depot_queue[self.state.depot[r]], Status.QUEUE_DEPOT)
@@ -343,8 +333,7 @@ class Site:
     def _stop(self, r: int, status: int) -> None:
         self.state.status[r] = status
         self.paths[r] = []
-        self.state.vel[r] = 0.0
-        self.bodies[r].velocity = (0.0, 0.0)
+        self.state.vel[r] = 0.0  # its body's: the world's next step commands every body's velocity (0 here)
 
     def _join_queue(self, r: int, queue: list[int], status: int) -> None:
         self._stop(r, status)
@@ -365,12 +354,9 @@ class Site:
                 self.state.timer_end[r] = self.time + (self.state.battery_capacity[r] - self.state.battery[r]) / rate
 
     def process_timers(self) -> None:
-        """Fire what is due now: faults, broadcasts, and the timers of timed phases."""
-        self._process_faults()
-        self._process_broadcasts()
-        due = np.flatnonzero(self.state.timer_end <= self.time + _EPS)
-        for r in due:
-            r = int(r)
+        """Fire the timers of timed phases that are due now (after the site's due faults and
+        broadcasts)."""
+        for r in (self.state.timer_end <= self.time + _EPS).nonzero()[0].tolist():
             self.state.timer_end[r] = np.inf
             st = self.state.status[r]
             if st == Status.PICKING:
@@ -410,8 +396,8 @@ class Site:
             st.block_state[up] = BlockState.OPEN
         if sc.block_z[t] == 0:
             self._add_block_shape(t)
-        self._step_events[Event.TASKS_COMPLETED][r] += 1
-        self._step_events[Event.PROGRESS][r] += 1.0 / self.n_blocks
+        self.events[Event.TASKS_COMPLETED][r] += 1
+        self.events[Event.PROGRESS][r] += 1.0 / self.n_blocks
         self.state.pose_users[self.state.pose[r]] -= 1
         self._unload(r)
         self.state.status[r] = Status.IDLE
@@ -481,7 +467,8 @@ class Site:
         self.space.add(body, *body.shapes)
         self.robot_bodies.refresh()
 
-    def _process_faults(self) -> None:
+    def process_faults(self) -> None:
+        """Apply the fault schedule's events that are due now: failures, repairs, deaths."""
         while self._fault_i < len(self._fault_events) and self._fault_events[self._fault_i][0] <= self.time + _EPS:
             _, r, kind = self._fault_events[self._fault_i]
             self._fault_i += 1
@@ -499,15 +486,16 @@ class Site:
         events, i = self._fault_events, self._fault_i
         self.state.next_fault[...] = events[i][0] if i < len(events) else np.inf
 
-    def _process_broadcasts(self) -> None:
-        """Broadcast the true global progress to every robot that hears it, as often as is due."""
+    def broadcast(self, progress: np.ndarray) -> None:
+        """Broadcast ``progress``, the site's true global progress now (its row of
+        :func:`~arl.envs.store.global_vectors`), to every robot that hears it, as often as is due."""
         st = self.state
         while st.next_broadcast <= self.time + _EPS:
             heard = self.rng_comm.random(self.n) >= self.cfg.faults.comm_dropout
             heard &= ~DOWN[st.status]
             if st.next_broadcast == 0.0:
                 heard[:] = True
-            st.snapshot[heard] = global_vectors(self.store, [self.row])[0]
+            st.snapshot[heard] = progress
             st.snapshot_time[heard] = self.time
             st.next_broadcast[...] += self.cfg.obs.broadcast_period
 
