@@ -1,5 +1,5 @@
-"""How training collects: the learner's exploring policy with its per-robot networks evaluated as
-batched matrix products instead of through ``torch.vmap``, on one torch thread.
+"""How training collects: the learner's exploring policy as one module, with its per-robot networks
+evaluated as batched matrix products instead of through ``torch.vmap``, on one torch thread.
 
 ``MultiAgentMLP(share_params=False)`` (``iql``, ``vdn``, ``qmix``: one network per robot) runs its
 MLP under ``torch.vmap`` over stacked parameters. vmap turns each ``Linear`` into a batched matmul
@@ -9,6 +9,12 @@ collected batch step. :class:`StackedMLP` does the same arithmetic on the same p
 live, so every optimizer step is seen) without vmap; ``tests/test_collection.py`` checks that its
 outputs equal vmap's bit for bit. The loss, target networks and evaluation keep the original
 modules.
+
+The exploring policy of a value learner is three tensordict modules (Q-network, ``QValueModule``,
+``EGreedyModule``) whose per-call bookkeeping (key lookups, output writes, spec expansion and
+masking) cost about twice the forward pass itself at 8 sites x 10 robots. :class:`ExploringQPolicy`
+does their tensor operations, in their order and with the same random draws, in one module; the
+test compares training with it against training with the learner's own policy.
 
 Collection's tensors have one row per robot of B sites (80 at 8 sites x 10 robots): too small for
 torch's intra-op parallelism to pay. On the 2-core dev machine a policy call on two threads was
@@ -25,9 +31,11 @@ from contextlib import contextmanager
 from typing import Iterable, Iterator, TypeVar
 
 import torch
+from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequential
 from torch import nn
-from torchrl.modules import MultiAgentMLP
+from torchrl.envs.utils import ExplorationType, exploration_type
+from torchrl.modules import EGreedyModule, MultiAgentMLP, QValueModule
 
 T = TypeVar("T")
 ELEMENTWISE = (nn.Tanh, nn.ReLU, nn.ELU, nn.LeakyReLU, nn.Sigmoid, nn.Identity)  # act on each entry alone
@@ -68,14 +76,74 @@ class StackedMLP(nn.Module):
         return h.reshape(*lead, h.shape[-1]).movedim(0, -2)
 
 
-def collection_policy(policy: TensorDictModuleBase) -> TensorDictModuleBase:
-    """``policy`` with every module over a :func:`stackable` network replaced by one over its
-    :class:`StackedMLP` (same keys, same parameters); every other module is shared as it is."""
-    if isinstance(policy, TensorDictSequential):
-        return TensorDictSequential(*(collection_policy(m) for m in policy.module))
-    if isinstance(policy, TensorDictModule) and stackable(policy.module):
-        return TensorDictModule(StackedMLP(policy.module), in_keys=policy.in_keys, out_keys=policy.out_keys)
-    return policy
+class ExploringQPolicy(TensorDictModuleBase):
+    """``TensorDictSequential(TensorDictSequential(qnet, qvalue), egreedy)`` as one module: the
+    action values of ``net``, the masked greedy action with its value (``qvalue``'s outputs) and
+    the epsilon-greedy replacement of the action (``egreedy``'s, reading its live ``eps``)."""
+
+    def __init__(self, net: nn.Module, qnet: TensorDictModule, qvalue: QValueModule, egreedy: EGreedyModule) -> None:
+        super().__init__()
+        self.net = net
+        self.egreedy = egreedy
+        self.obs_key = qnet.in_keys[0]
+        self.mask_key = qvalue.action_mask_key
+        self.action_key, self.value_key, self.chosen_key = qvalue.out_keys
+        self.in_keys = [self.obs_key, self.mask_key]
+        self.out_keys = [self.value_key, self.action_key, self.chosen_key]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        mask = tensordict.get(self.mask_key)
+        values = self.net(tensordict.get(self.obs_key))
+        values = torch.where(mask, values, torch.finfo(values.dtype).min)
+        action = torch.argmax(values, dim=-1)
+        chosen = values.gather(-1, action.unsqueeze(-1))
+        if exploration_type() in (ExplorationType.RANDOM, None):
+            explore = torch.rand(action.shape, device=self.egreedy.eps.device) < self.egreedy.eps
+            flat = torch.flatten(mask, 0, -2) if mask.ndim > 2 else mask
+            random = torch.multinomial(flat.float(), 1).reshape(mask.shape[:-1])
+            action = torch.where(explore, random, action)
+        tensordict.set(self.value_key, values)
+        tensordict.set(self.action_key, action)
+        tensordict.set(self.chosen_key, chosen)
+        return tensordict
+
+
+def _value_policy_parts(policy: TensorDictModuleBase) -> tuple[TensorDictModule, QValueModule, EGreedyModule]:
+    """The Q-network, ``QValueModule`` and ``EGreedyModule`` of a value learner's exploring policy."""
+    parts: list[nn.Module] = []
+    stack = [policy]
+    while stack:
+        module = stack.pop(0)
+        if isinstance(module, TensorDictSequential):
+            stack[:0] = list(module.module)
+        else:
+            parts.append(module)
+    if len(parts) == 3:
+        qnet, qvalue, egreedy = parts
+        if (
+            isinstance(qnet, TensorDictModule)
+            and isinstance(qvalue, QValueModule)
+            and isinstance(egreedy, EGreedyModule)
+            and qvalue.action_space == "categorical"
+            and qvalue.action_mask_key is not None
+            and list(qnet.out_keys) == [qvalue.action_value_key]
+            and egreedy.action_key == qvalue.out_keys[0]
+            and egreedy.action_mask_key == qvalue.action_mask_key
+        ):
+            return qnet, qvalue, egreedy
+    raise ValueError(
+        "collection_policy: needs Q-network -> masked categorical QValueModule -> EGreedyModule on its action, "
+        f"got {policy}"
+    )
+
+
+def collection_policy(policy: TensorDictModuleBase) -> ExploringQPolicy:
+    """A value learner's exploring ``policy`` (Q-network, ``QValueModule``, ``EGreedyModule``) as one
+    :class:`ExploringQPolicy` over the same parameters and exploration state, its network as a
+    :class:`StackedMLP` where :func:`stackable`."""
+    qnet, qvalue, egreedy = _value_policy_parts(policy)
+    net = StackedMLP(qnet.module) if stackable(qnet.module) else qnet.module
+    return ExploringQPolicy(net, qnet, qvalue, egreedy)
 
 
 @contextmanager

@@ -110,7 +110,7 @@ class ValueLearner(Learner):
     # ------------------------------------------------------------------ Learner
     @property
     def collect_policy(self) -> TensorDictModuleBase:
-        """The exploring policy with the per-robot networks as one batched matmul (same values)."""
+        """The exploring policy as one module, per-robot networks as batched matmuls (same values and draws)."""
         return self._collect
 
     def observe(self, frames: TensorDictBase) -> None:

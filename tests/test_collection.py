@@ -1,9 +1,11 @@
 import numpy as np
 import pytest
 import torch
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import MultiAgentMLP
 
-from arl.algos.collection import StackedMLP, collection_policy, single_threaded, stackable
+from arl.algos.collection import ExploringQPolicy, StackedMLP, collection_policy, single_threaded, stackable
 from arl.envs.config import load_scenario
 from arl.registry import algorithm_config
 from arl.train import Trainer, TrainConfig
@@ -66,6 +68,36 @@ def test_collection_policy_shares_the_parameters(tmp_path):
     value = ("agents", "action_value")
     assert torch.equal(ref.get(value), out.get(value))
     assert np.isfinite(out.get(value).numpy()).all()
+
+
+@pytest.mark.parametrize("name", ["iql", "iql_shared"])
+@pytest.mark.parametrize("mode", [ExplorationType.RANDOM, ExplorationType.DETERMINISTIC])
+def test_exploring_policy_equals_the_learners_modules(tmp_path, name, mode):
+    """Same outputs and the same random draws as Q-network -> QValueModule -> EGreedyModule."""
+    t = _trainer(tmp_path, name)
+    t.algo.exploration.eps.fill_(0.5)  # both greedy and random actions
+    td = t.env.reset()
+    outs = []
+    for policy in (t.algo.explore, collection_policy(t.algo.explore)):
+        torch.manual_seed(3)
+        with torch.no_grad(), set_exploration_type(mode):
+            outs.append(policy(td.clone()))
+        outs.append(torch.rand(()))  # the RNG stream after the call
+    ref, after_ref, out, after_out = outs
+    assert isinstance(collection_policy(t.algo.explore), ExploringQPolicy)
+    assert set(ref.keys(True, True)) == set(out.keys(True, True))
+    for key in ref.keys(True, True):
+        assert torch.equal(ref.get(key), out.get(key)), key
+    assert torch.equal(after_ref, after_out)
+    greedy = ref.get(("agents", "action_value")).argmax(-1)
+    explored = (ref.get(("agents", "action")) != greedy).any()
+    assert explored if mode is ExplorationType.RANDOM else not explored
+
+
+def test_collection_policy_names_what_it_needs():
+    net = TensorDictModule(torch.nn.Linear(3, 2), in_keys=["x"], out_keys=["y"])
+    with pytest.raises(ValueError, match="collection_policy: needs Q-network"):
+        collection_policy(TensorDictSequential(net))
 
 
 def test_single_threaded_produces_each_item_on_one_thread():
