@@ -4,6 +4,10 @@
 on the env, whose own reward is zero: each reads its event signal, adds its term to
 ``("agents", "reward")`` and records the term under ``("agents", "reward_terms", name)`` so logs
 show every term. The terms are those of ``arl.envs.rewards``, which the PettingZoo env uses too.
+
+The terms are composed in :class:`RewardTerms`, a ``Compose`` that hands the step's input to the env
+as it is: ``Compose.inv`` copies it (to protect it from inverse transforms), a copy of every
+step's input that these transforms, which have no inverse, never need.
 """
 
 from __future__ import annotations
@@ -26,7 +30,9 @@ class RewardTerm(Transform):
     it under ``("agents", "reward_terms", name)``."""
 
     def __init__(self, term: rewards.Term) -> None:
-        super().__init__(in_keys=[event_key(term.event)], out_keys=[AGENT_REWARD, reward_term_key(term.name)])
+        self._event = event_key(term.event)
+        self._record = reward_term_key(term.name)
+        super().__init__(in_keys=[self._event], out_keys=[AGENT_REWARD, self._record])
         self.term = term
 
     @property
@@ -38,14 +44,13 @@ class RewardTerm(Transform):
         return self.term.weight
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
-        value = self.term.weight * next_tensordict.get(event_key(self.term.event))
+        value = self.term.weight * next_tensordict.get(self._event)
         next_tensordict.set(AGENT_REWARD, next_tensordict.get(AGENT_REWARD) + value)
-        next_tensordict.set(reward_term_key(self.term.name), value)
+        next_tensordict.set(self._record, value)
         return next_tensordict
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
-        zeros = torch.zeros_like(tensordict_reset.get(event_key(self.term.event)))
-        tensordict_reset.set(reward_term_key(self.term.name), zeros)
+        tensordict_reset.set(self._record, torch.zeros_like(tensordict_reset.get(self._event)))
         return tensordict_reset
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
@@ -75,9 +80,19 @@ class TeamReward(Transform):
         return reward_spec
 
 
-def reward_transform(terms: Mapping[str, Mapping[str, Any] | None], prefix: str = "reward.terms") -> Compose:
+class RewardTerms(Compose):
+    """The reward transforms of an env; none has an inverse, so the step's input goes to the env
+    uncopied (none of them, nor the env, writes to it)."""
+
+    def inv(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if any(t.in_keys_inv for t in self.transforms):
+            raise TypeError(f"RewardTerms: holds transforms without inverse only, got {list(self.transforms)}")
+        return tensordict
+
+
+def reward_transform(terms: Mapping[str, Mapping[str, Any] | None], prefix: str = "reward.terms") -> RewardTerms:
     """``{term name: {its parameters}}`` -> one :class:`RewardTerm` per term, validated."""
-    return Compose(*(RewardTerm(term) for term in rewards.reward_terms(terms, prefix)))
+    return RewardTerms(*(RewardTerm(term) for term in rewards.reward_terms(terms, prefix)))
 
 
 def with_reward(env: EnvBase, terms: Mapping[str, Mapping[str, Any] | None], team: bool = False) -> TransformedEnv:

@@ -3,13 +3,14 @@ from pathlib import Path
 import pytest
 import torch
 import yaml
+from torchrl.envs import Transform
 from torchrl.envs.utils import check_env_specs
 
 import arl
 from arl.envs import rewards
 from arl.envs.config import ConfigError
 from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_REWARD, event_key, reward_term_key
-from arl.transforms import RewardTerm, with_reward
+from arl.transforms import RewardTerm, RewardTerms, with_reward
 
 REWARD_DIR = Path(__file__).resolve().parent.parent / "configs" / "reward"
 PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
@@ -97,3 +98,11 @@ def test_team_reward_is_the_mean_over_robots():
     check_env_specs(env)
     td = env.rollout(10)
     assert torch.allclose(td["next", "reward"], td["next", *AGENT_REWARD].mean(-2))
+
+
+def test_reward_terms_hand_the_step_input_on_uncopied():
+    env = with_reward(arl.make_env("site_small", reward=None), PAPER, team=True)
+    td = env.reset()
+    assert env.transform.inv(td) is td
+    with pytest.raises(TypeError, match="RewardTerms: holds transforms without inverse only"):
+        RewardTerms(Transform(in_keys_inv=["x"], out_keys_inv=["x"])).inv(td)
