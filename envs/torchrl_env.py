@@ -190,6 +190,12 @@ class ConstructionTorchEnv(EnvBase):
             self._last = self._merge(rows, None)
         return self._pack(self._last, with_reward=True)
 
+    @classmethod
+    def _complete_done(cls, done_spec: Composite, data: TensorDictBase) -> TensorDictBase:
+        """``data`` as it is: :meth:`_pack` writes every done key at its spec's shape (the tests'
+        ``check_env_specs`` checks it), so ``EnvBase``'s per-step search for missing ones finds none."""
+        return data
+
     def _set_seed(self, seed: int | None) -> None:
         self._base_seed = 0 if seed is None else int(seed)
         self._episodes[:] = 0
