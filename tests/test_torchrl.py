@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 import torch
+from torchrl.envs import EnvBase
 from torchrl.envs.utils import check_env_specs
 
 import arl
@@ -110,3 +111,14 @@ def test_batched_sub_envs_equal_single_sites():
             if not live[t][i]:
                 break
         assert np.array_equal(np.stack(single), np.stack([o[i] for o in obs[: len(single)]]))
+
+
+@pytest.mark.parametrize("batch_size", [(), (2,)])
+def test_env_outputs_carry_every_done_key(batch_size):
+    """What makes the env's no-op ``_complete_done`` right: EnvBase's would add nothing."""
+    env = arl.make_env("site_small", batch_size=batch_size, reward=None)
+    env.set_seed(0)
+    for td in (env.reset(), env.rand_step(env.reset())["next"]):
+        keys = set(td.keys(True, True))
+        EnvBase._complete_done.__func__(type(env), env.full_done_spec, td)
+        assert set(td.keys(True, True)) == keys
