@@ -22,6 +22,7 @@ from pathlib import Path
 
 import torch
 
+import arl.algos.iql
 import arl.train
 from arl.envs.config import load_scenario
 from arl.envs.core import BatchCore
@@ -53,14 +54,14 @@ def main() -> None:
         return timed
 
     BatchCore.step, BatchCore.reset = clocked(BatchCore.step, "sim"), clocked(BatchCore.reset, "sim")
-    make_policy = arl.train.collection_policy
+    make_policy = arl.algos.iql.collection_policy
 
     def timed_policy(policy):
         policy = make_policy(policy)
         policy.forward = clocked(policy.forward, "policy")
         return policy
 
-    arl.train.collection_policy = timed_policy
+    arl.algos.iql.collection_policy = timed_policy
     with tempfile.TemporaryDirectory() as tmp:
         cfg = TrainConfig(n_envs=args.n_envs, steps_per_env=args.steps_per_env, iterations=args.iterations,
                           eval_every=args.iterations, eval_episodes=2, checkpoint_every=10**9, progress=False)
@@ -76,7 +77,7 @@ def main() -> None:
 
         trainer.evaluate = evaluate_apart
         trainer._update = clocked(trainer._update, "update")
-        trainer.buffer.extend = clocked(trainer.buffer.extend, "buffer")
+        trainer.algo.buffer.extend = clocked(trainer.algo.buffer.extend, "buffer")
         trainer.save = clocked(trainer.save, "save")
         start = time.perf_counter()
         state = trainer.train()

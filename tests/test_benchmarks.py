@@ -1,0 +1,33 @@
+"""The benchmark scripts run as documented (tiny budgets) and write the JSON fields the
+side-by-side comparisons read."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(script, *args, tmp_path):
+    out = tmp_path / "out.json"
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), *args, "--output", str(out)],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    return json.loads(out.read_text())
+
+
+def test_train_throughput_runs(tmp_path):
+    row = run("train_throughput.py", "--env", "site_small", "--iterations", "2", "--steps-per-env", "8",
+              "--updates-per-batch", "2", tmp_path=tmp_path)
+    assert row["frames"] == 2 * 8 * 8 and row["frames_per_s"] > 0
+    assert {"sim", "policy", "buffer", "save", "update"} <= set(row["split_s"])
+
+
+def test_env_throughput_runs_with_a_soak(tmp_path):
+    data = run("env_throughput.py", "--scenarios", "site_small", "--batches", "2", "--seconds", "0.3",
+               "--repeats", "1", "--soak", "55", "--soak-batch", "2", tmp_path=tmp_path)
+    rows = data["rows"]
+    assert {r["api"] for r in rows} == {"pettingzoo", "torchrl B=2"} and all(r["env_steps_per_s"] > 0 for r in rows)
+    assert any(r["batch"] == 2 for r in rows)
+    assert "soak" in data
