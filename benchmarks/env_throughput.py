@@ -34,6 +34,7 @@ import torch
 import arl
 from arl.envs import ConstructionEnv
 from arl.envs.bodies import RobotWorlds
+from arl.envs.codes import Event
 from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, event_key
 
 
@@ -103,6 +104,15 @@ def bench_pettingzoo(scenario: str, seconds: float) -> dict:
     return _result("pettingzoo", 1, env.site.n, *_timed(step, seconds))
 
 
+def _random_legal_step(env, td, gen: torch.Generator) -> tuple:
+    """One TorchRL env step with a uniformly random legal action per robot: (step output, the next
+    step's input, the mask the actions were drawn under)."""
+    mask = td.get(AGENT_ACTION_MASK)
+    td.set(AGENT_ACTION, torch.rand(mask.shape, generator=gen).masked_fill(~mask, -1.0).argmax(-1))
+    out, nxt = env.step_and_maybe_reset(td)
+    return out, nxt, mask
+
+
 def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
     # the bare env (reward=None), as before rewards moved to transforms; train_throughput.py times them
     env = arl.make_env(scenario, batch_size=(batch,) if batch > 1 else (), reward=None)
@@ -111,12 +121,8 @@ def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
     state = {"td": env.reset()}
 
     def step() -> tuple[float, int]:
-        td = state["td"]
-        mask = td.get(AGENT_ACTION_MASK)
-        scores = torch.rand(mask.shape, generator=gen).masked_fill(~mask, -1.0)
-        td.set(AGENT_ACTION, scores.argmax(-1))
-        out, state["td"] = env.step_and_maybe_reset(td)
-        sim = float(out.get(("next", *event_key("elapsed"))).reshape(batch, -1)[:, 0].sum())
+        out, state["td"], mask = _random_legal_step(env, state["td"], gen)
+        sim = float(out.get(("next", *event_key(Event.ELAPSED))).reshape(batch, -1)[:, 0].sum())
         return sim, int((mask.sum(-1) > 1).sum())
 
     return _result(f"torchrl B={batch}", batch, env.n_agents, *_timed(step, seconds))
@@ -161,9 +167,7 @@ def soak(scenario: str, episodes: int, batch: int) -> dict:
     rss, finished, steps = [], 0, 0
     start = time.perf_counter()
     while finished < episodes:
-        mask = td.get(AGENT_ACTION_MASK)
-        td.set(AGENT_ACTION, torch.rand(mask.shape, generator=gen).masked_fill(~mask, -1.0).argmax(-1))
-        out, td = env.step_and_maybe_reset(td)
+        out, td, _ = _random_legal_step(env, td, gen)
         steps += 1
         for _ in range(int(out.get(done_key).sum())):
             finished += 1
