@@ -195,6 +195,8 @@ class Trainer:
     def load(self, path: Path) -> None:
         """Restore everything :meth:`save` wrote; refuse a checkpoint of another configuration."""
         blob = read_checkpoint(path)
+        if "buffer" in blob:  # the layout before the learner interface (issue 9)
+            raise TrainingError(f"checkpoint {path}: written by an older ARL-DTA (before the learner interface); start a new run")
         if "learner" not in blob:
             raise TrainingError(f"checkpoint {path}: holds only the policy; resume from checkpoints/last.pt")
         mine = self.meta()

@@ -252,3 +252,15 @@ def test_cli_stops_on_a_signal_with_a_checkpoint_and_the_command_that_resumes(tm
 def test_time_budget_is_a_number_of_seconds(tmp_path):
     with pytest.raises((ConfigError, UsageError), match=r"^train.time_budget: must be in \[0.0, inf\], got -1$"):
         validate_command_line("train", [*CLI_TINY, "train.time_budget=-1", f"output={tmp_path}"], multirun=False)
+
+
+def test_resume_refuses_a_policy_only_or_old_layout_checkpoint(tmp_path):
+    t = trainer(tmp_path, iterations=2)
+    t.train()
+    with pytest.raises(TrainingError, match="holds only the policy; resume from checkpoints/last.pt"):
+        trainer(tmp_path / "b").load(tmp_path / "checkpoints" / "best.pt")
+    blob = torch.load(tmp_path / "checkpoints" / "last.pt", weights_only=False)
+    blob["buffer"] = blob.pop("learner")["buffer"]
+    torch.save(blob, tmp_path / "old.pt")
+    with pytest.raises(TrainingError, match="older ARL-DTA"):
+        trainer(tmp_path / "c").load(tmp_path / "old.pt")
