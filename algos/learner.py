@@ -21,6 +21,8 @@ from tensordict.nn import TensorDictModuleBase
 from torch import nn
 from torchrl.data import Composite
 
+from ..envs.core import BatchCore
+
 
 class TrainingError(RuntimeError):
     """Training cannot go on (non-finite loss or gradient, bad checkpoint)."""
@@ -35,6 +37,11 @@ class EnvDims:
     n_actions: int
     state_size: int
     action_spec: Composite | None = None  # the env's unbatched full action spec (group "agents"); training only
+
+    @classmethod
+    def of(cls, core: BatchCore, action_spec: Composite | None = None) -> "EnvDims":
+        """The sizes of the env over ``core`` (its robots, observation, actions, global state)."""
+        return cls(core.cfg.n_robots, core.obs.size, core.store.scenario.actions.n, core.obs.state_size, action_spec)
 
 
 class Learner(ABC):

@@ -75,8 +75,6 @@ def make_policy(
         return spec.policy(cfg)
     if checkpoint is None or site is None:
         raise ConfigError(f"checkpoint: required to evaluate the learned algorithm {name!r} (a .pt file from arl train)")
-    from .envs.core import EnvCore
+    from .envs.core import BatchCore
 
-    core = EnvCore(site)
-    dims = EnvDims(core.site.n, core.obs.size, core.site.actions.n, core.obs.state_size)
-    return LearnedPolicy.from_checkpoint(checkpoint, spec.learner, spec.config, dims)
+    return LearnedPolicy.from_checkpoint(checkpoint, spec.learner, spec.config, EnvDims.of(BatchCore(site)))

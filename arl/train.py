@@ -38,10 +38,10 @@ from torchrl.collectors import Collector
 from torchrl.record.loggers import CSVLogger
 from tqdm import tqdm
 
+from .algos.collection import single_threaded
 from .algos.learned import LearnedPolicy
 from .algos.learner import EnvDims, Learner, TrainingError
 from .envs.codes import Event
-from .algos.collection import single_threaded
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_REWARD, event_key, reward_term_key
 from .envs.schema import param
@@ -147,9 +147,7 @@ class Trainer:
         learner = ALGORITHMS[algo_name].learner
         self.env = with_reward(ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,)), self.reward_terms, team=learner.team_reward)
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
-        core = self.env.base_env.core
-        self.dims = EnvDims(self.env.base_env.n_agents, core.obs.size,
-                            core.sites[0].actions.n, core.obs.state_size, self.env.full_action_spec_unbatched)
+        self.dims = EnvDims.of(self.env.base_env.core, self.env.full_action_spec_unbatched)
         self.algo: Learner = learner(algo_cfg, self.dims)
         self.state = RunState()
         self.saved_iteration: int | None = None  # the iteration last.pt holds
@@ -279,7 +277,8 @@ class Trainer:
                 self.state.wall_s = time.perf_counter() - start
                 metrics.update(self._collection_metrics(data))
                 self.state.episodes += int(metrics["train/episodes_done"])
-                metrics.update(self.algo.progress())
+                progress = self.algo.progress()
+                metrics.update(progress)
                 metrics["train/frames_per_s"] = self.state.frames / max(self.state.wall_s, 1e-9)
                 if self.state.iteration % cfg.eval_every == 0 or self.state.iteration == cfg.iterations:
                     summary = self.evaluate()
@@ -294,7 +293,7 @@ class Trainer:
                     frames=self.state.frames,
                     episodes=self.state.episodes,
                     ret=f"{metrics['train/return_per_step']:.3f}",
-                    **{k.removeprefix("train/"): f"{v:.2f}" for k, v in self.algo.progress().items()},
+                    **{k.removeprefix("train/"): f"{v:.2f}" for k, v in progress.items()},
                     fps=f"{metrics['train/frames_per_s']:.0f}",
                     tct=f"{self.state.last_eval:.1f}",
                 )
