@@ -45,43 +45,23 @@ def _masked_random(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 WARMUP_STEPS = 20  # untimed steps first: numba compiles (or loads from its cache) the kernels on first use
 
 
-class _PymunkClock:
-    """While active, times every :meth:`RobotWorlds.step` (the robots' velocity commands into
-    pymunk, pymunk's step, positions and velocities back, for all sites stepped in a substep): the
-    pymunk part of a run's substeps. The wrapper's own cost (two clock reads per substep) lands in
-    wall time, not in pymunk time."""
-
-    def __enter__(self) -> _PymunkClock:
-        self.seconds = 0.0
-        self._step = step = RobotWorlds.step
-
-        def timed(worlds: RobotWorlds, *args: object) -> None:
-            t = time.perf_counter()
-            step(worlds, *args)
-            self.seconds += time.perf_counter() - t
-
-        RobotWorlds.step = timed
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        RobotWorlds.step = self._step
-
-
-def _timed(step: Callable[[], tuple[float, int]], seconds: float) -> tuple[float, int, int, float, float]:
+def _timed(step: Callable[[], tuple[float, int]], seconds: float, worlds: RobotWorlds) -> tuple[float, int, int, float, float]:
     """Run ``step`` (returns simulated seconds and choices) for ``seconds`` of wall time after the
-    warm-up; return simulated s, steps, choices, wall s and the seconds spent in pymunk."""
+    warm-up; return simulated s, steps, choices, wall s and the seconds spent in pymunk (what
+    ``worlds``, the env's pymunk worlds, clocked: the robots' velocity commands in, pymunk's step,
+    positions and velocities back, for all sites stepped in a substep)."""
     for _ in range(WARMUP_STEPS):
         step()
     sim, steps, choices = 0.0, 0, 0
-    with _PymunkClock() as clock:
-        start = time.perf_counter()
-        while time.perf_counter() - start < seconds:
-            s, c = step()
-            sim += s
-            choices += c
-            steps += 1
-        wall = time.perf_counter() - start
-    return sim, steps, choices, wall, clock.seconds
+    pymunk_start = worlds.seconds
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        s, c = step()
+        sim += s
+        choices += c
+        steps += 1
+    wall = time.perf_counter() - start
+    return sim, steps, choices, wall, worlds.seconds - pymunk_start
 
 
 def bench_pettingzoo(scenario: str, seconds: float) -> dict:
@@ -101,7 +81,7 @@ def bench_pettingzoo(scenario: str, seconds: float) -> dict:
             state["obs"], _ = env.reset(seed=state["episode"])
         return sim, int((mask.sum(1) > 1).sum())
 
-    return _result("pettingzoo", 1, env.site.n, *_timed(step, seconds))
+    return _result("pettingzoo", 1, env.site.n, *_timed(step, seconds, env.site.store.worlds))
 
 
 def _random_legal_step(env, td, gen: torch.Generator) -> tuple:
@@ -125,7 +105,7 @@ def bench_torchrl(scenario: str, batch: int, seconds: float) -> dict:
         sim = float(out.get(("next", *event_key(Event.ELAPSED))).reshape(batch, -1)[:, 0].sum())
         return sim, int((mask.sum(-1) > 1).sum())
 
-    return _result(f"torchrl B={batch}", batch, env.n_agents, *_timed(step, seconds))
+    return _result(f"torchrl B={batch}", batch, env.n_agents, *_timed(step, seconds, env.core.store.worlds))
 
 
 def _result(api, batch, n_robots, sim, steps, choices, wall, pymunk_s) -> dict:

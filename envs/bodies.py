@@ -7,12 +7,17 @@ instead holds one preallocated command and one state buffer per site, each the m
 ``pmFloatArray`` that pymunk's batch iterators read or fill, and steps every world of a substep
 in one compiled loop that calls the same C functions through their addresses: per site, velocity
 commands in, ``cpSpaceStep``, positions and velocities out, exactly the calls and values of the
-per-site code it replaced. It relies on pymunk 7.4's internals (``Space._space``, the batch
+per-site code it replaced. :func:`arl.envs.kernels.substep` runs that loop itself, inside its
+substep, so a substep without events never returns to Python; the loop also adds the wall time it
+takes to ``RobotWorlds.seconds`` (the pymunk part of the simulation, which the env benchmark
+reports), read with ``clock_gettime`` through its address as well. It relies on pymunk 7.4's internals (``Space._space``, the batch
 structs and iterators of ``pymunk._chipmunk``), hence the pin ``pymunk>=7.4,<7.5``; bodies must not
 be added to or removed from a space between :meth:`RobotBodies.refresh` and the next step.
 """
 
 from __future__ import annotations
+
+import ctypes
 
 import numpy as np
 import pymunk
@@ -33,6 +38,8 @@ _SPACE_STEP = _address(ffi.addressof(lib, "cpSpaceStep"))
 _EACH_BODY = _address(ffi.addressof(lib, "cpSpaceEachBody"))
 _SET = _address(ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched"))
 _GET = _address(ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched"))
+_CLOCK_GETTIME = ctypes.cast(ctypes.CDLL(None).clock_gettime, ctypes.c_void_p).value
+_CLOCK_MONOTONIC = 1
 _SLACK = 4  # spare floats per state buffer: pymunk grows (reallocates) a buffer that is nearly full
 
 
@@ -64,11 +71,40 @@ def _each_body(typingctx, fn, space, func, data):  # noqa: ARG001
     return sig, codegen
 
 
+@intrinsic
+def _clock(typingctx, fn, timespec):  # noqa: ARG001
+    """``clock_gettime(CLOCK_MONOTONIC, timespec)`` through the function's address ``fn``."""
+    sig = types.void(types.uint64, types.uint64)
+
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        ptr = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.IntType(32), [ir.IntType(32), ptr])
+        builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [ir.Constant(ir.IntType(32), _CLOCK_MONOTONIC),
+                                                                    builder.inttoptr(args[1], ptr)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+# ``fns`` of :func:`step_worlds`: C function addresses, and where the clock writes its reading
+STEP, EACH, SET, GET, CLOCK, TIMESPEC = range(6)
+
+
 @njit
-def _step(order, n_stepped, h, cmd, pos, vel, space, robot_of, n_native, commands, state, num, data, step_fn,
-          each_fn, set_fn, get_fn):
+def _now(fns, timespec):
+    _clock(fns[CLOCK], fns[TIMESPEC])
+    return timespec[0] + 1e-9 * timespec[1]
+
+
+@njit
+def step_worlds(order, n_stepped, h, cmd, pos, vel, space, robot_of, n_native, commands, state, num, data, fns,
+                timespec, seconds):
     """Step the worlds of the sites ``order[:n_stepped]``: each robot's commanded velocity into its
-    body, ``cpSpaceStep`` by the site's ``h``, the robots' positions and velocities back."""
+    body, ``cpSpaceStep`` by the site's ``h``, the robots' positions and velocities back; add the
+    wall time taken to ``seconds[0]``. The arguments after ``vel`` are a :class:`RobotWorlds`'
+    ``args``."""
+    start = _now(fns, timespec)
+    step_fn, each_fn, set_fn, get_fn = fns[STEP], fns[EACH], fns[SET], fns[GET]
     for i in range(n_stepped):
         b = order[i]
         for j in range(n_native[b]):
@@ -88,6 +124,7 @@ def _step(order, n_stepped, h, cmd, pos, vel, space, robot_of, n_native, command
                 pos[b, r, 1] = state[b, 4 * j + 1]
                 vel[b, r, 0] = state[b, 4 * j + 2]
                 vel[b, r, 1] = state[b, 4 * j + 3]
+    seconds[0] += _now(fns, timespec) - start
 
 
 class RobotWorlds:
@@ -117,14 +154,23 @@ class RobotWorlds:
         self._data_at = np.array([_address(ffi.addressof(self._data[i])) for i in range(2 * n_sites)],
                                  dtype=np.uint64).reshape(n_sites, 2)
         self._spaces: list[pymunk.Space | None] = [None] * n_sites  # keeps every registered world alive
+        self._timespec = np.zeros(2, dtype=np.int64)  # tv_sec, tv_nsec
+        self._seconds = np.zeros(1)
+        fns = np.array([_SPACE_STEP, _EACH_BODY, _SET, _GET, _CLOCK_GETTIME, self._timespec.ctypes.data], dtype=np.uint64)
+        self.args = (self.space, self.robot_of, self.n_native, self._commands, self._state, self._num, self._data_at,
+                     fns, self._timespec, self._seconds)  # what step_worlds takes after the robots' arrays
+
+    @property
+    def seconds(self) -> float:
+        """Wall seconds spent stepping these worlds so far (commands in, pymunk's step, state out)."""
+        return float(self._seconds[0])
 
     def step(self, order: np.ndarray, n_stepped: int, h: np.ndarray, cmd: np.ndarray, pos: np.ndarray,
              vel: np.ndarray) -> None:
         """Command the robots' velocities ``cmd`` (B, n, 2) of the sites ``order[:n_stepped]``, step
         each one's world by its ``h`` seconds and write where its robots are and how fast they go
         into ``pos`` and ``vel`` (B, n, 2)."""
-        _step(order, n_stepped, h, cmd, pos, vel, self.space, self.robot_of, self.n_native, self._commands,
-              self._state, self._num, self._data_at, _SPACE_STEP, _EACH_BODY, _SET, _GET)
+        step_worlds(order, n_stepped, h, cmd, pos, vel, *self.args)
 
 
 class RobotBodies:

@@ -1,10 +1,11 @@
 """Compiled (numba) kernels of the lock-step physics pass over the (B, N) robot arrays.
 
-Every substep runs the kernels below in their order; between them come the per-site Python
-callbacks (pymunk's step, passed waypoints, depleted batteries, arrivals, due timers).
-:func:`substep` chains them in one call, from a given stage up to the next point that needs
-Python: :func:`arl.envs.physics.advance` calls it once per substep and once more per kind of
-event that substep raised (a numba call costs about 0.1 µs per argument). The kernels visit only
+Every substep runs the kernels below in their order, pymunk's step among them
+(:func:`~arl.envs.bodies.step_worlds`, through pymunk's C functions); between them come the
+per-site Python callbacks of the rare events (passed waypoints, depleted batteries, arrivals, due
+timers). :func:`substep` chains them, substep after substep, from a given stage up to the next
+event that needs Python: :func:`arl.envs.physics.advance` calls it once per kind of event raised,
+and once at the start (a numba call costs about 0.1 µs per argument). The kernels visit only
 the live sites, those not yet at their epoch (about a fifth of a B=64 batch in the average
 substep). Each kernel is a plain loop over sites and robots and does, robot by robot, the
 arithmetic of the numpy formulation it replaced, in the same order, so trajectories stay
@@ -18,6 +19,7 @@ import math
 
 import numpy as np
 
+from .bodies import step_worlds
 from .codes import DOWN, MOVING, PHASE, UP, Status
 from .jit import njit
 
@@ -40,8 +42,8 @@ _CHARGING = int(Status.CHARGING)
 
 # stages of a substep at which :func:`substep` starts, in their order
 PLAN, COMMAND, ACCRUE, ARRIVALS, DUE = range(5)
-# what :func:`substep` stopped for, besides a count (>= 0) of sites whose worlds step now
-DONE, PASSED, DYING, ARRIVED, TIMERS = -1, -2, -3, -4, -5
+# what :func:`substep` stopped for
+DONE, PASSED, DYING, ARRIVED, TIMERS = range(-1, -6, -1)
 
 
 @njit
@@ -247,11 +249,12 @@ def due_sites(live, n_live, clock, timer_end, next_fault, next_broadcast, due):
 def substep(stage, counts, index, status, clock, times, placed, n_blocks, time_limit, timer_end, next_fault,
             next_broadcast, params, stepped, flags, has_more, waypoint, pos, vel, waypoint_rest, sidestep_until,
             side_sign, v_max, a_max, cmd, speeds, mass, energy, battery, phase_time, capacity, drive_efficiency,
-            goal, goal_radius, task, block_xy, stall_time, pose_stall, errand_stall):
-    """Run the kernels from ``stage`` on, substep after substep, until Python is needed: return
-    how many sites' worlds step now (their commands are set; after the step, resume at
-    ``ACCRUE``), ``PASSED``, ``DYING``, ``ARRIVED`` or ``TIMERS`` when the kernel of that name
-    flagged robots or sites (resume at the next stage), or ``DONE``. Only the live sites
+            goal, goal_radius, task, block_xy, stall_time, pose_stall, errand_stall, space, robot_of, n_native,
+            commands, state, num, data, fns, timespec, seconds):
+    """Run the kernels from ``stage`` on, substep after substep, stepping the pymunk worlds of the
+    sites in motion (:func:`~arl.envs.bodies.step_worlds`, whose world arguments come last), until
+    Python is needed: return ``PASSED``, ``DYING``, ``ARRIVED`` or ``TIMERS`` when the kernel of
+    that name flagged robots or sites (resume at the next stage), or ``DONE``. Only the live sites
     ``live[:counts[1]]`` (ascending) take part; ``counts[0]`` keeps the count of the substep under
     way between calls. Flags of sites that are not live stay clear. The kernels' arrays come
     stacked, each call's arguments cost time: ``index`` is (order, due, live), ``times`` (t_end,
@@ -274,7 +277,10 @@ def substep(stage, counts, index, status, clock, times, placed, n_blocks, time_l
         if stage == COMMAND:
             command(live, counts[1], moving, waypoint, pos, vel, waypoint_rest, clock, sidestep_until, side_sign, h,
                     v_max, a_max, cmd, speed, prev2)
-            return counts[0]
+            if counts[0]:
+                step_worlds(order, counts[0], h, cmd, pos, vel, space, robot_of, n_native, commands, state, num, data,
+                            fns, timespec, seconds)
+            stage = ACCRUE
         if stage == ACCRUE:
             stage = ARRIVALS
             if accrue(live, counts[1], status, h, stepped, moving, cmd, prev2, mass, energy, battery, phase_time,

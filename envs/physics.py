@@ -5,8 +5,8 @@ Every site advances exactly as it would alone: until one of its robots needs a d
 complete or its time limit is hit. The sites advance together, one substep at a time, each with
 its own clock; a site that has reached its epoch stops while the others go on. The velocity
 controller, energy, stall and arrival tests run as compiled kernels over the (B, N) robot arrays
-(:mod:`arl.envs.kernels`); only pymunk's step and the rare discrete events (a waypoint passed, an
-arrival, a due timer, a depleted battery) call back into the individual sites, which the caller
+(:mod:`arl.envs.kernels`), pymunk's step among them; only the rare discrete events (a waypoint
+passed, an arrival, a due timer, a depleted battery) call back into the individual sites, which the caller
 passes in (:class:`SiteCallbacks`; the store itself holds arrays only).
 
 In a substep a site with a moving robot steps its pymunk world by ``physics.dt`` (never by a sliver
@@ -49,12 +49,11 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
     cfg = sc.cfg
     shape = store.status.shape
     index = np.zeros((3, shape[0]), dtype=np.int64)  # order, due, live: as kernels.substep takes them
-    order, due, live = index
+    _, due, live = index
     live[: len(rows)] = np.sort(rows)
     counts = np.array([0, len(rows)])  # sites stepping in the substep under way, sites live
     times = np.zeros((2, shape[0]))  # t_end, h
     times[0] = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
-    h = times[1]
     stepped = np.zeros(shape[0], dtype=bool)
     flags = np.zeros((5, *shape), dtype=bool)
     passed, dying, arrived, give_up = flags[1:]
@@ -67,14 +66,10 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
             store.waypoint, store.pos, store.vel, store.waypoint_rest, store.sidestep_until, store.side_sign,
             store.max_speed, store.max_accel, cmd, np.zeros((2, *shape)), store.mass, store.energy, store.battery,
             store.phase_time, store.battery_capacity, store.drive_efficiency, store.goal, store.goal_radius,
-            store.task, sc.layout.block_xy, store.stall_time, store.pose_stall, store.errand_stall)
+            store.task, sc.layout.block_xy, store.stall_time, store.pose_stall, store.errand_stall, *store.worlds.args)
     stage = k.PLAN
     while (code := k.substep(stage, *args)) != k.DONE:
-        if code >= 0:
-            if code:
-                store.worlds.step(order, code, h, cmd, store.pos, store.vel)
-            stage = k.ACCRUE
-        elif code == k.PASSED:
+        if code == k.PASSED:
             for b, r in _pairs(passed):
                 sites[b].next_waypoint(r)
             stage = k.COMMAND
