@@ -27,10 +27,11 @@ import random
 import signal
 import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 import torch
@@ -178,7 +179,8 @@ class Trainer:
         if full:
             blob.update(self._training_state())
         tmp = path.with_suffix(".tmp")
-        torch.save(blob, tmp)
+        with record_checksums(not full):
+            torch.save(blob, tmp)
         tmp.replace(path)
         if path == last_checkpoint(self.run_dir):
             self.saved_iteration = self.state.iteration
@@ -324,6 +326,21 @@ class Trainer:
 def last_checkpoint(run_dir: str | Path) -> Path:
     """The full, resumable checkpoint of a run folder."""
     return Path(run_dir) / "checkpoints" / "last.pt"
+
+
+@contextmanager
+def record_checksums(on: bool) -> Iterator[None]:
+    """``torch.save`` writes a CRC32 of each record inside the block only if ``on`` (the setting is
+    restored after). Computing them took most of the time of writing a resumable checkpoint (the
+    replay buffer: 170 MB after 12,800 frames of ``site10x100``, up to 650 MB); those are rewritten
+    every ``checkpoint_every`` iterations, replaced atomically, and ``torch.load`` does not check
+    the CRCs. Checkpoints for evaluation and shipping keep them."""
+    before = torch.serialization.get_crc32_options()
+    torch.serialization.set_crc32_options(on)
+    try:
+        yield
+    finally:
+        torch.serialization.set_crc32_options(before)
 
 
 def read_checkpoint(path: str | Path) -> dict:

@@ -55,14 +55,16 @@ class BatchCore:
         self.sites = [Site(cfg, store=self.store, row=b) for b in range(n_sites)]
         self.obs = ObservationBuilder(self.store, self.sites)
 
-    def _transition(self, rows: np.ndarray, events: list[dict[str, np.ndarray]]) -> Transition:
+    def _transition(self, rows: np.ndarray, counters: np.ndarray) -> Transition:
+        """The transition of the sites at ``rows`` whose event counters are ``counters``
+        ``(len(rows), len(EVENT_NAMES), n_robots)``."""
         sites = [self.sites[b] for b in rows]
-        stacked = {k: np.stack([ev[k] for ev in events]) for k in EVENT_NAMES}
+        events = np.ascontiguousarray(counters.transpose(1, 0, 2), dtype=np.float32)  # (events, R, n)
         return Transition(
             observation=self.obs.observe(rows),
             action_mask=self.store.mask[rows],
             state=self.obs.state(rows),
-            events={k: v.astype(np.float32) for k, v in stacked.items()},
+            events=dict(zip(EVENT_NAMES, events)),
             terminated=np.array([s.terminated for s in sites]),
             truncated=np.array([s.truncated for s in sites]),
         )
@@ -72,8 +74,7 @@ class BatchCore:
         rows = np.asarray(rows, dtype=np.int64)
         for b, seed in zip(rows, seeds):
             self.sites[b].reset(seed)
-        zero = {k: np.zeros(self.cfg.n_robots) for k in EVENT_NAMES}
-        return self._transition(rows, [zero] * len(rows))
+        return self._transition(rows, np.zeros((len(rows), len(EVENT_NAMES), self.cfg.n_robots)))
 
     def step(self, rows: Sequence[int] | np.ndarray, actions: np.ndarray) -> Transition:
         """Apply ``actions[i]`` (one per robot) at ``rows[i]`` and advance those sites together."""

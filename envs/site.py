@@ -47,9 +47,10 @@ SERVICE_RADIUS = 1.5  # a robot this close to a depot or charger joins its queue
 
 def step_sites(
     store: SiteStore, sites: Sequence[Site] | Mapping[int, Site], rows: Sequence[int] | np.ndarray, actions: np.ndarray
-) -> list[dict[str, np.ndarray]]:
+) -> np.ndarray:
     """Apply ``actions[i]`` (one per robot) to the site at ``rows[i]`` and advance all of them to
-    their next decision epochs in one lock-step pass; return each site's event counters.
+    their next decision epochs in one lock-step pass; return the sites' event counters,
+    ``(len(rows), len(EVENT_NAMES), n_robots)`` (each site's ``events`` are views of its row).
     ``sites[b]`` is the site of store row ``b``. Actions are checked against the masks of the
     last reset or step, the ones the agents were given."""
     rows = np.asarray(rows, dtype=np.int64)
@@ -64,9 +65,8 @@ def step_sites(
     store.invalid_actions[rows] += (~legal).sum(axis=1)
     counters = np.zeros((len(rows), len(EVENT_NAMES), store.status.shape[1]))
     energy0, placed0, clock0 = store.energy[rows].sum(axis=2), store.placed[rows], store.clock[rows]
-    events = [dict(zip(EVENT_NAMES, c)) for c in counters]
-    for b, ev in zip(rows.tolist(), events):
-        sites[b].events = ev
+    for b, c in zip(rows.tolist(), counters):
+        sites[b].events = dict(zip(EVENT_NAMES, c))
     waiting = deciding & (actions == act.wait)  # waits touch nothing a claim or recharge reads
     wb, wr = waiting.nonzero()
     store.status[rows[wb], wr] = Status.WAITING
@@ -81,7 +81,7 @@ def step_sites(
     counters[:, column(Event.TEAM_PROGRESS)] = ((store.placed[rows] - placed0) / store.scenario.n_blocks)[:, None]
     compute_offers(store, rows)
     refresh_masks(store, rows)
-    return events
+    return counters
 
 
 class Site:
@@ -222,7 +222,8 @@ class Site:
 
     def step(self, actions: np.ndarray) -> dict[str, np.ndarray]:
         """Apply one action per robot, advance to the next decision epoch, return event counters."""
-        return step_sites(self.store, {self.row: self}, [self.row], np.asarray(actions)[None])[0]
+        counters = step_sites(self.store, {self.row: self}, [self.row], np.asarray(actions)[None])[0]
+        return dict(zip(EVENT_NAMES, counters))
 
     def apply_actions(self, actions: np.ndarray, robots: list[int]) -> None:
         """The claims and recharges among ``actions`` (already legal) of the deciding ``robots``,

@@ -20,6 +20,7 @@ import numpy as np
 from .bodies import RobotWorlds
 from .codes import DOWN
 from .config import SiteConfig
+from .jit import njit
 from .scenario import Scenario
 from .state import GLOBAL_HEAD, STATE_FIELDS, SiteState
 from .structure import Structure
@@ -59,19 +60,31 @@ class SiteStore(SiteState):
                 getattr(self, f.name)[b, ...] = f.spec.fill
 
 
+@njit
+def _global_vectors(rows, placed, n_blocks, stab_num, stab_den, status, clock, time_limit, bin_placed, bin_total, out):
+    n_robots = status.shape[1]
+    for i in range(len(rows)):
+        b = rows[i]
+        share = placed[b] / n_blocks
+        out[i, 0] = share
+        out[i, 1] = stab_num[b] / stab_den[b] if stab_den[b] != 0 else 1.0
+        out[i, 2] = 1.0 - share
+        up = 0
+        for r in range(n_robots):
+            up += not DOWN[status[b, r]]
+        out[i, 3] = up / n_robots
+        out[i, 4] = clock[b] / time_limit[b]
+        for j in range(len(bin_total)):
+            out[i, GLOBAL_HEAD + j] = bin_placed[b, j] / bin_total[j] if bin_total[j] > 0 else 0.0
+
+
 def global_vectors(store: SiteStore, rows: Sequence[int] | np.ndarray) -> np.ndarray:
     """(len(rows), GLOBAL_HEAD + bins) true global progress of the sites at ``rows``: placed
     share, stability, remaining share, share of robots up, elapsed share of the time limit, then
     the placed share of each layer bin."""
     rows = np.asarray(rows, dtype=np.int64)
     sc = store.scenario
-    out = np.zeros((len(rows), sc.dims.broadcast))
-    placed = store.placed[rows] / sc.n_blocks
-    den = store.stab_den[rows]
-    out[:, 0] = placed
-    out[:, 1] = np.divide(store.stab_num[rows], den, out=np.ones(len(rows)), where=den != 0)
-    out[:, 2] = 1.0 - placed
-    out[:, 3] = (~DOWN[store.status[rows]]).sum(axis=1) / store.status.shape[1]  # the mean, without np.mean's overhead
-    out[:, 4] = store.clock[rows] / store.time_limit[rows]
-    np.divide(store.bin_placed[rows], sc.bin_total, out=out[:, GLOBAL_HEAD:], where=sc.bin_total > 0)
+    out = np.empty((len(rows), sc.dims.broadcast))
+    _global_vectors(rows, store.placed, sc.n_blocks, store.stab_num, store.stab_den, store.status, store.clock,
+                    store.time_limit, store.bin_placed, sc.bin_total, out)
     return out
