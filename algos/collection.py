@@ -30,6 +30,7 @@ from __future__ import annotations
 from contextlib import contextmanager
 from typing import Iterable, Iterator, TypeVar
 
+import numpy as np
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequential
@@ -74,6 +75,21 @@ class StackedMLP(nn.Module):
             else:
                 h = layer(h)
         return h.reshape(*lead, h.shape[-1]).movedim(0, -2)
+
+
+class EGreedy(EGreedyModule):
+    """``EGreedyModule`` whose ``step(frames)`` gives the same epsilon with two torch calls instead
+    of four per frame: the trainer steps it by every collected batch (1,280 frames at 8 sites x
+    160 steps, about 13 ms in torch calls, a tenth of the policy's time in collection). The
+    parent's per-frame update ``max(eps_end, eps - (eps_init - eps_end) / annealing_num_steps)``
+    runs on numpy float32 scalars, which round as torch's float32 does."""
+
+    def step(self, frames: int = 1) -> None:
+        decrement = ((self.eps_init - self.eps_end) / self.annealing_num_steps).numpy()
+        end, eps = self.eps_end.numpy(), self.eps.numpy().copy()
+        for _ in range(frames):
+            eps = np.maximum(end, eps - decrement)
+        self.eps.data.copy_(torch.from_numpy(np.asarray(eps)))
 
 
 class ExploringQPolicy(TensorDictModuleBase):

@@ -20,12 +20,12 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequential
 from torch import nn
 from torchrl.data import TensorDictReplayBuffer
-from torchrl.modules import EGreedyModule, MultiAgentMLP, QValueModule
+from torchrl.modules import MultiAgentMLP, QValueModule
 from torchrl.objectives import DQNLoss, HardUpdate, LossModule, SoftUpdate, ValueEstimators
 
 from ..envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSERVATION, AGENT_REWARD, AGENT_TERMINATED, GROUP
 from ..envs.schema import ConfigError, param
-from .collection import collection_policy
+from .collection import EGreedy, collection_policy
 from .learner import EnvDims, Learner, TrainingError
 from .replay import CompactTensorStorage
 
@@ -84,7 +84,7 @@ class ValueLearner(Learner):
                 action_mask_key=AGENT_ACTION_MASK,
             ),
         )
-        self.exploration = EGreedyModule(
+        self.exploration = EGreedy(
             spec=action_spec,
             eps_init=cfg.eps_init,
             eps_end=cfg.eps_end,

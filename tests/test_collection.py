@@ -3,9 +3,10 @@ import pytest
 import torch
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.envs.utils import ExplorationType, set_exploration_type
-from torchrl.modules import MultiAgentMLP
+from torchrl.data import Categorical
+from torchrl.modules import EGreedyModule, MultiAgentMLP
 
-from arl.algos.collection import ExploringQPolicy, StackedMLP, collection_policy, single_threaded, stackable
+from arl.algos.collection import EGreedy, ExploringQPolicy, StackedMLP, collection_policy, single_threaded, stackable
 from arl.envs.config import load_scenario
 from arl.registry import algorithm_config
 from arl.train import Trainer, TrainConfig
@@ -117,3 +118,17 @@ def test_single_threaded_produces_each_item_on_one_thread():
         assert seen == [1, 1, 1] and outside == [2, 2, 2] and item == 2
     finally:
         torch.set_num_threads(before)
+
+
+@pytest.mark.parametrize("init,end,frames", [(1.0, 0.05, 20000), (0.7, 0.1, 333), (1.0, 0.05, 7), (0.3, 0.3, 10)])
+def test_egreedy_anneals_exactly_like_torchrl(init, end, frames):
+    """EGreedy.step(n) gives epsilon bit for bit as EGreedyModule's n single-frame steps, before,
+    at and after the end of the annealing."""
+    spec = Categorical(11, shape=(10,))
+    ours = EGreedy(spec, eps_init=init, eps_end=end, annealing_num_steps=frames)
+    theirs = EGreedyModule(spec, eps_init=init, eps_end=end, annealing_num_steps=frames)
+    for n in (1, 1280, 1280, 5, 25000, 3):
+        ours.step(n)
+        theirs.step(n)
+        assert torch.equal(ours.eps, theirs.eps)
+    assert float(ours.eps) == pytest.approx(end)
