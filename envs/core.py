@@ -17,7 +17,7 @@ import numpy as np
 from .codes import EVENT_NAMES
 from .config import SiteConfig
 from .observation import ObservationBuilder
-from .site import Site, step_sites
+from .site import Site, episode_ends, step_sites
 from .store import SiteStore
 from .structure import Structure, load_structure
 
@@ -58,15 +58,15 @@ class BatchCore:
     def _transition(self, rows: np.ndarray, counters: np.ndarray) -> Transition:
         """The transition of the sites at ``rows`` whose event counters are ``counters``
         ``(len(rows), len(EVENT_NAMES), n_robots)``."""
-        sites = [self.sites[b] for b in rows]
+        terminated, truncated = episode_ends(self.store, rows)
         events = np.ascontiguousarray(counters.transpose(1, 0, 2), dtype=np.float32)  # (events, R, n)
         return Transition(
             observation=self.obs.observe(rows),
             action_mask=self.store.mask[rows],
             state=self.obs.state(rows),
             events=dict(zip(EVENT_NAMES, events)),
-            terminated=np.array([s.terminated for s in sites]),
-            truncated=np.array([s.truncated for s in sites]),
+            terminated=terminated,
+            truncated=truncated,
         )
 
     def reset(self, rows: Sequence[int] | np.ndarray, seeds: Sequence[int | None]) -> Transition:

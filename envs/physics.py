@@ -85,14 +85,18 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
                 sites[b].give_up(r)
             stage = k.DUE
         else:  # each site: its faults, then its broadcasts (of the progress after them), then its timers
-            for b in _due(due, k.DUE_FAULT):
-                sites[b].process_faults()
-            heard = _due(due, k.DUE_BROADCAST)
+            which = due.nonzero()[0]
+            codes = list(zip(which.tolist(), due[which].tolist()))
+            for b, code in codes:
+                if code & k.DUE_FAULT:
+                    sites[b].process_faults()
+            heard = [b for b, code in codes if code & k.DUE_BROADCAST]
             if heard:
                 for b, progress in zip(heard, global_vectors(store, heard)):
                     sites[b].broadcast(progress)
-            for b in _due(due, k.DUE_TIMER):
-                sites[b].process_timers()
+            for b, code in codes:
+                if code & k.DUE_TIMER:
+                    sites[b].process_timers()
             stage = k.PLAN
 
 
@@ -101,7 +105,3 @@ def _pairs(flags: np.ndarray) -> zip:
     b, r = flags.nonzero()
     return zip(b.tolist(), r.tolist())
 
-
-def _due(due: np.ndarray, kind: int) -> list[int]:
-    """The sites whose ``due`` codes (:func:`~arl.envs.kernels.due_sites`) have the bit ``kind``."""
-    return (due & kind).nonzero()[0].tolist()

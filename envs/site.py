@@ -39,7 +39,7 @@ from .structure import Structure, load_structure
 
 __all__ = [
     "DOWN", "EVENT_NAMES", "IDLING", "MOVING", "N_STATUS", "STATUS_NAMES", "WORKING",
-    "ActionLayout", "BlockState", "Site", "Status", "step_sites",
+    "ActionLayout", "BlockState", "Site", "Status", "episode_ends", "step_sites",
 ]
 
 SERVICE_RADIUS = 1.5  # a robot this close to a depot or charger joins its queue (m)
@@ -82,6 +82,13 @@ def step_sites(
     compute_offers(store, rows)
     refresh_masks(store, rows)
     return counters
+
+
+def episode_ends(store: SiteStore, rows: int | Sequence[int] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(terminated, truncated) of the sites at ``rows``: the structure is complete; the time limit
+    was hit before."""
+    terminated = store.placed[rows] == store.scenario.n_blocks
+    return terminated, ~terminated & (store.clock[rows] >= store.time_limit[rows] - _EPS)
 
 
 class Site:
@@ -205,11 +212,11 @@ class Site:
     # ------------------------------------------------------------------ properties
     @property
     def terminated(self) -> bool:
-        return self.n_placed == self.n_blocks
+        return bool(episode_ends(self.store, self.row)[0])
 
     @property
     def truncated(self) -> bool:
-        return not self.terminated and self.time >= self.time_limit - _EPS
+        return bool(episode_ends(self.store, self.row)[1])
 
     @property
     def needs_decision(self) -> np.ndarray:
