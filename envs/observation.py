@@ -205,7 +205,8 @@ class ObservationBuilder:
             axis=-1,
         )
 
-    def local(self, rows: np.ndarray, noise: np.ndarray | None) -> np.ndarray:
+    def local(self, rows: np.ndarray, noise: np.ndarray | None, out: np.ndarray) -> None:
+        """s_local of every robot of the sites at ``rows`` into ``out`` (R, n, local_size)."""
         st = self.store
         lay = st.scenario.layout
         true_pos = st.pos[rows]
@@ -213,18 +214,15 @@ class ObservationBuilder:
         if noise is not None:
             pos = pos + noise[..., :2]
             vel = vel + noise[..., 2:4]
-        out = np.empty((len(rows), self.n, self.local_size))
         _local_features(pos, true_pos, vel, st.battery[rows], st.carry[rows], st.status[rows], st.column_top[rows],
                         self.column_xy, lay.depots, lay.chargers, st.depot_load[rows], st.charger_load[rows], self.half,
                         st.max_speed[rows], st.battery_capacity[rows], self.height_scale, self.m_rob, self.m_blk, out)
-        return out
 
-    def task(self, rows: np.ndarray) -> np.ndarray:
-        """s_task of every robot of the sites at ``rows``: the K candidate slots, then the current
-        task's remaining estimate and whether there is one."""
+    def task(self, rows: np.ndarray, out: np.ndarray) -> None:
+        """s_task of every robot of the sites at ``rows`` into ``out`` (R, n, task_size): the K
+        candidate slots, then the current task's remaining estimate and whether there is one."""
         st, cfg = self.store, self.cfg
         lay = st.scenario.layout
-        out = np.empty((len(rows), self.n, self.task_size))
         _task_features(
             st.pos[rows], st.offers[rows], st.offer_depot[rows], st.offer_eta[rows], st.offer_valid[rows],
             st.offer_contention[rows], st.block_state[rows], st.status[rows], st.timer_end[rows], st.clock[rows],
@@ -232,12 +230,13 @@ class ObservationBuilder:
             lay.chargers, lay.depot_pose_dist, self.block_z, self.half, cfg.obs.n_layer_bins, st.max_speed[rows],
             cfg.task.pick_time, cfg.task.place_time, cfg.task.lift_time_per_layer, out,
         )
-        return out
 
-    def global_part(self, rows: np.ndarray) -> np.ndarray:
+    def global_part(self, rows: np.ndarray, out: np.ndarray) -> None:
+        """s_global of every robot of the sites at ``rows`` into ``out`` (R, n, global_size): the
+        last broadcast it heard, then its age in broadcast periods."""
         st = self.store
-        age = (st.clock[rows][:, None] - st.snapshot_time[rows]) / self.cfg.obs.broadcast_period
-        return np.concatenate([st.snapshot[rows], age[..., None]], axis=-1)
+        out[..., :-1] = st.snapshot[rows]
+        out[..., -1] = (st.clock[rows][:, None] - st.snapshot_time[rows]) / self.cfg.obs.broadcast_period
 
     # ------------------------------------------------------------------ public
     def observe(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
@@ -245,18 +244,19 @@ class ObservationBuilder:
         of the sites at ``rows``."""
         rows = np.asarray(rows, dtype=np.int64)
         o = self.cfg.obs
-        parts = []
+        out = np.empty((len(rows), self.n, self.size), dtype=np.float32)  # the parts write their float64 values into it
+        local, task, glob = np.split(out, [self.local_size, self.local_size + self.task_size], axis=-1)
         if o.use_local:
             sigma = self.cfg.faults.sensor_noise
             noise = None
             if sigma > 0:
                 noise = np.stack([self.sites[b].rng_noise.normal(0.0, sigma, size=(self.n, 4)) for b in rows])
-            parts.append(self.local(rows, noise))
+            self.local(rows, noise, local)
         if o.use_task:
-            parts.append(self.task(rows))
+            self.task(rows, task)
         if o.use_global:
-            parts.append(self.global_part(rows))
-        return np.concatenate(parts, axis=-1).astype(np.float32)
+            self.global_part(rows, glob)
+        return out
 
     def state(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
         """(len(rows), state_size) float32 global state for centralized critics and mixers (true,

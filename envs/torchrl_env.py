@@ -111,28 +111,33 @@ class ConstructionTorchEnv(EnvBase):
         step's TorchRL overhead): every shape here is right by construction, and
         ``check_env_specs`` in the tests checks them against the specs."""
         bs = self.batch_size
-        squeeze = (lambda x: x) if bs else (lambda x: x[0])  # noqa: E731
+        one = (lambda x: x) if bs else (lambda x: x[0])  # noqa: E731  # an unbatched env has no site axis
+        each = (lambda x: x) if bs else (lambda x: x[:, 0])  # noqa: E731  # the same for (k, R, ...) stacks
         agent_shape = self._agent_shape
-        term = torch.from_numpy(squeeze(tr.terminated[:, None]))
-        trunc = torch.from_numpy(squeeze((tr.truncated & ~tr.terminated)[:, None]))
-        done = term | trunc
-        events = {name: torch.from_numpy(squeeze(tr.events[name])).unsqueeze(-1) for name in EVENT_NAMES}
+        term = tr.terminated[:, None]
+        trunc = (tr.truncated & ~tr.terminated)[:, None]
+        flags = np.stack([term | trunc, term, trunc])  # (3, R, 1): done, terminated, truncated
+        # few torch calls, each costs microseconds here (caches are cold after a simulation step):
+        # stacks built in numpy, one tensor each, unbound into views
+        done, terminated, truncated = torch.from_numpy(each(flags)).unbind(0)
+        agent_flags = torch.from_numpy(each(np.repeat(flags[:, :, None], self.n_agents, axis=2))).unbind(0)
+        events = torch.from_numpy(each(np.stack([tr.events[name] for name in EVENT_NAMES])[..., None])).unbind(0)
         group: dict[str, Any] = {
-            OBSERVATION: torch.from_numpy(squeeze(tr.observation)),
-            ACTION_MASK: torch.from_numpy(squeeze(tr.action_mask)),
-            EVENTS: TensorDict._new_unsafe(events, batch_size=agent_shape, device=self.device),
-            DONE: done.unsqueeze(-2).expand(*agent_shape, 1).clone(),
-            TERMINATED: term.unsqueeze(-2).expand(*agent_shape, 1).clone(),
-            TRUNCATED: trunc.unsqueeze(-2).expand(*agent_shape, 1).clone(),
+            OBSERVATION: torch.from_numpy(one(tr.observation)),
+            ACTION_MASK: torch.from_numpy(one(tr.action_mask)),
+            EVENTS: TensorDict._new_unsafe(dict(zip(EVENT_NAMES, events)), batch_size=agent_shape, device=self.device),
+            DONE: agent_flags[0],
+            TERMINATED: agent_flags[1],
+            TRUNCATED: agent_flags[2],
         }
         if with_reward:  # the env's own reward is zero: reward transforms add the terms (arl.transforms)
             group[REWARD] = torch.zeros((*agent_shape, 1))
         root = {
             GROUP: TensorDict._new_unsafe(group, batch_size=agent_shape, device=self.device),
-            STATE: torch.from_numpy(squeeze(tr.state)),
+            STATE: torch.from_numpy(one(tr.state)),
             DONE: done,
-            TERMINATED: term,
-            TRUNCATED: trunc,
+            TERMINATED: terminated,
+            TRUNCATED: truncated,
         }
         return TensorDict._new_unsafe(root, batch_size=bs, device=self.device)
 
