@@ -4,7 +4,8 @@
 #   git worktree add ../base e8f3b8e && (cd ../base && python3 -m venv .venv && \
 #     .venv/bin/pip install torch==2.13.0 && .venv/bin/pip install -e ".[dev]")
 #   BASE=../base NEW=. OUT=outputs/side_by_side benchmarks/side_by_side.sh
-# JSON per run in $OUT: {train,env}-{old,new}-{0..3}.json (0 is the warm-up).
+# JSON per run in $OUT: {train,env}-{old,new}-{0..3}.json (0 is the warm-up); the medians and
+# ratios are printed at the end (benchmarks/side_by_side_summary.py).
 set -u
 BASE=$(cd "${BASE:?path of the old checkout}" && pwd)
 NEW=$(cd "${NEW:-.}" && pwd)
@@ -25,3 +26,4 @@ for bench in ${BENCHES:-train env}; do
     run "$NEW" new "$bench" "$i"
   done
 done
+"$NEW/.venv/bin/python" "$NEW/benchmarks/side_by_side_summary.py" "$OUT"

@@ -31,3 +31,13 @@ def test_env_throughput_runs_with_a_soak(tmp_path):
     assert {r["api"] for r in rows} == {"pettingzoo", "torchrl B=2"} and all(r["env_steps_per_s"] > 0 for r in rows)
     assert any(r["batch"] == 2 for r in rows)
     assert "soak" in data
+    assert all(0 < r["pymunk_share"] < 1 for r in rows)  # RobotWorlds clocks pymunk inside the compiled substep
+
+
+def test_side_by_side_summary_reads_the_recorded_run():
+    """The summary of the recorded issue-9 side-by-side run gives the ratios the README quotes."""
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "side_by_side_summary.py"),
+                          str(ROOT / "results" / "side_by_side_issue9")], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr[-2000:]
+    ratios = {line.split()[1]: float(line.split()[-1]) for line in res.stdout.splitlines()}
+    assert ratios["frames_per_s"] >= 2.0 and ratios["site_steps_per_s"] >= 2.0
