@@ -1,4 +1,5 @@
-"""Target structures: loading, validation, generators and the task dependency graph.
+"""Target structures: loading, validation and the task dependency graph (the generator families
+are in :mod:`arl.envs.generators`).
 
 A structure is a set of unit cells ``(x, y, z)`` on a grid (``z`` is the layer, 0 = ground).
 Every cell is one block and one task. A block needs support: the ground or a placed block
@@ -9,20 +10,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import yaml
 
 from ..configs import CONFIG_ROOT
+from .generators import SPEC_PREFIX, StructureError, generate, parse_spec
 
 STRUCTURE_DIR = CONFIG_ROOT / "structure"
 BLOCK_CHAR = "#"
 EMPTY_CHAR = "."
-
-
-class StructureError(ValueError):
-    """A structure file or generator call is malformed; the message names file and place."""
 
 
 @dataclass(frozen=True)
@@ -98,59 +96,11 @@ def _cells_from_layers(layers: Any, where: str) -> list[tuple[int, int, int]]:
     return cells
 
 
-def _box(nx: int, ny: int, nz: int) -> list[tuple[int, int, int]]:
-    return [(x, y, z) for z in range(nz) for y in range(ny) for x in range(nx)]
-
-
-def _pyramid(base: int) -> list[tuple[int, int, int]]:
-    return [
-        (x, y, z)
-        for z in range((base + 1) // 2)
-        for y in range(z, base - z)
-        for x in range(z, base - z)
-    ]
-
-
-def _wall(length: int, height: int) -> list[tuple[int, int, int]]:
-    return _box(length, 1, height)
-
-
-def _tower(width: int, height: int) -> list[tuple[int, int, int]]:
-    return _box(width, width, height)
-
-
-GENERATORS: dict[str, tuple[Callable[..., list[tuple[int, int, int]]], tuple[str, ...]]] = {
-    "box": (_box, ("nx", "ny", "nz")),
-    "pyramid": (_pyramid, ("base",)),
-    "wall": (_wall, ("length", "height")),
-    "tower": (_tower, ("width", "height")),
-}
-
-
 def _cells_from_generator(gen: Any, where: str) -> list[tuple[int, int, int]]:
     if not isinstance(gen, dict) or "type" not in gen:
         raise StructureError(f"{where}: field 'generator' must be a mapping with a 'type'")
-    kind = gen["type"]
-    if kind not in GENERATORS:
-        raise StructureError(
-            f"{where}: generator.type {kind!r} unknown (allowed: {', '.join(sorted(GENERATORS))})"
-        )
-    fn, params = GENERATORS[kind]
-    unknown = set(gen) - set(params) - {"type"}
-    if unknown:
-        raise StructureError(
-            f"{where}: generator.{sorted(unknown)[0]} is not a parameter of {kind!r} "
-            f"(allowed: {', '.join(params)})"
-        )
-    args = []
-    for p in params:
-        if p not in gen:
-            raise StructureError(f"{where}: generator.{p} missing for {kind!r}")
-        value = _check_type(gen[p], int, where, f"generator.{p}")
-        if value < 1:
-            raise StructureError(f"{where}: generator.{p} must be >= 1, got {value}")
-        args.append(value)
-    return fn(*args)
+    _, cells = generate(gen["type"], {k: v for k, v in gen.items() if k != "type"}, where)
+    return [tuple(c) for c in cells.tolist()]
 
 
 def structure_from_dict(data: Any, where: str = "<structure>") -> Structure:
@@ -210,7 +160,12 @@ def shipped_structures() -> list[str]:
 
 
 def load_structure(name_or_path: str | Path) -> Structure:
-    """Load and validate a structure by shipped name or file path."""
+    """Load and validate a structure by shipped name, file path or generator spec
+    (``gen:FAMILY/NAME:VALUE/...``, :mod:`arl.envs.generators`)."""
+    if str(name_or_path).startswith(SPEC_PREFIX):
+        family, params = parse_spec(str(name_or_path))
+        name, _ = generate(family, params, f"structure {str(name_or_path)!r}")
+        return structure_from_dict({"name": name, "generator": {"type": family, **params}}, where=name)
     path = resolve_structure_path(name_or_path)
     if not path.exists():
         raise StructureError(f"{path}: file not found")
