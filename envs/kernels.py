@@ -48,7 +48,7 @@ DONE, PASSED, DYING, ARRIVED, TIMERS = range(-1, -6, -1)
 
 @njit
 def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast, dt, live,
-         counts, h, stepped, moving, order, passed, dying, arrived, give_up, due):
+         counts, h, stepped, moving, order, passed, dying, arrived, give_up, stuck, due):
     """Drop the sites that reached their epoch from the live sites ``live[:counts[1]]`` (ascending),
     clearing their flags; for the rest pick the substep ``h``: ``dt`` (capped at the time limit)
     while a robot moves, else a jump to the next timer, fault or broadcast. ``stepped`` marks sites
@@ -69,6 +69,7 @@ def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fau
             dying[b, :] = False
             arrived[b, :] = False
             give_up[b, :] = False
+            stuck[b, :] = False
             due[b] = 0
             continue
         live[n_live] = b
@@ -175,17 +176,19 @@ def accrue(live, n_live, status, h, stepped, moving, cmd, prev2, mass, energy, b
 
 @njit
 def stalls_and_arrivals(live, n_live, status, h, stepped, moving, speed, vel, pos, goal, goal_radius, task, block_xy, reach,
-                        clock, stall_time, pose_stall, errand_stall, sidestep_until, arrived, give_up):
+                        clock, stall_time, pose_stall, errand_stall, sidestep_until, arrived, give_up, stuck):
     """Stall timers of moving robots that barely move (stalled for ``STALL_TIME`` s, a robot
-    side-steps for ``SIDESTEP_TIME`` s); advance the clocks by ``h``; then mark robots that reached
-    their goal (a placing robot also when stalled near its pose with the block in reach) and robots
-    stalled on one errand for ``ERRAND_TIMEOUT`` s. Returns whether any robot was marked."""
+    side-steps for ``SIDESTEP_TIME`` s and is marked ``stuck``, so its route is checked); advance
+    the clocks by ``h``; then mark robots that reached their goal (a placing robot also when
+    stalled near its pose with the block in reach) and robots stalled on one errand for
+    ``ERRAND_TIMEOUT`` s. Returns whether any robot was marked."""
     found = False
     for b in live[:n_live]:
         hb = h[b]
         for r in range(status.shape[1]):
             arrived[b, r] = False
             give_up[b, r] = False
+            stuck[b, r] = False
             if not stepped[b]:
                 continue
             vx, vy = vel[b, r, 0], vel[b, r, 1]
@@ -200,6 +203,8 @@ def stalls_and_arrivals(live, n_live, status, h, stepped, moving, speed, vel, po
             if stall_time[b, r] > STALL_TIME:
                 sidestep_until[b, r] = clock[b] + SIDESTEP_TIME
                 stall_time[b, r] = 0.0
+                stuck[b, r] = True
+                found = True
         clock[b] += hb
         if not stepped[b]:
             continue
@@ -258,18 +263,18 @@ def substep(stage, counts, index, status, clock, times, placed, n_blocks, time_l
     ``live[:counts[1]]`` (ascending) take part; ``counts[0]`` keeps the count of the substep under
     way between calls. Flags of sites that are not live stay clear. The kernels' arrays come
     stacked, each call's arguments cost time: ``index`` is (order, due, live), ``times`` (t_end,
-    h), ``flags`` (moving, passed, dying, arrived, give_up), ``speeds`` (speed, prev2) and
+    h), ``flags`` (moving, passed, dying, arrived, give_up, stuck), ``speeds`` (speed, prev2) and
     ``params`` (dt, idle_power, charge_power, rolling_coeff, gravity, reach)."""
     order, due, live = index[0], index[1], index[2]
     t_end, h = times[0], times[1]
-    moving, passed, dying, arrived, give_up = flags[0], flags[1], flags[2], flags[3], flags[4]
+    moving, passed, dying, arrived, give_up, stuck = flags[0], flags[1], flags[2], flags[3], flags[4], flags[5]
     speed, prev2 = speeds[0], speeds[1]
     dt, idle_power, charge_power, rolling_coeff, gravity, reach = (params[0], params[1], params[2], params[3],
                                                                    params[4], params[5])
     while True:
         if stage == PLAN:
             if not plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast,
-                        dt, live, counts, h, stepped, moving, order, passed, dying, arrived, give_up, due):
+                        dt, live, counts, h, stepped, moving, order, passed, dying, arrived, give_up, stuck, due):
                 return DONE
             stage = COMMAND
             if passed_waypoints(live, counts[1], moving, has_more, waypoint, pos, passed):
@@ -290,7 +295,7 @@ def substep(stage, counts, index, status, clock, times, placed, n_blocks, time_l
             stage = DUE
             if stalls_and_arrivals(live, counts[1], status, h, stepped, moving, speed, vel, pos, goal, goal_radius,
                                    task, block_xy, reach, clock, stall_time, pose_stall, errand_stall,
-                                   sidestep_until, arrived, give_up):
+                                   sidestep_until, arrived, give_up, stuck):
                 return ARRIVED
         stage = PLAN
         if due_sites(live, counts[1], clock, timer_end, next_fault, next_broadcast, due):

@@ -171,6 +171,7 @@ class SiteLayout:
 
     block_xy: np.ndarray  # (n_blocks, 2) block centres on the ground plane (m)
     block_height: np.ndarray  # (n_blocks,) height of a block's top above the ground (m)
+    fence: tuple[float, float]  # half extents of the structure's footprint, fenced off for the robots (m)
     keepout: tuple[float, float]  # half extents of the keep-out box around the footprint (m)
     poses: np.ndarray  # (n_poses, 2) placing poses on the keep-out boundary
     pose_reach: np.ndarray  # (n_blocks, n_poses) bool: pose within reach of block
@@ -185,6 +186,12 @@ class SiteLayout:
     def path(self, start: np.ndarray, goal: np.ndarray) -> list[np.ndarray]:
         """Shortest waypoint list from ``start`` to ``goal`` around the keep-out box (goal last)."""
         return list(_route(float(start[0]), float(start[1]), float(goal[0]), float(goal[1]), *self.keepout))
+
+    def blocked(self, start: np.ndarray, end: np.ndarray, radius: float) -> bool:
+        """Whether a robot of ``radius`` driving straight from ``start`` to ``end`` runs into the
+        fenced footprint (or starts pressed against it)."""
+        fx, fy = self.fence
+        return bool(_segment_hits_box(float(start[0]), float(start[1]), float(end[0]), float(end[1]), fx + radius, fy + radius))
 
     def path_lengths(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """(M, G) lengths of :meth:`path` from each of ``starts`` (M, 2) to each of ``goals`` (G, 2)."""
@@ -237,6 +244,7 @@ def build_layout(cfg: SiteConfig, structure: Structure) -> SiteLayout:
     layout = SiteLayout(
         block_xy=block_xy,
         block_height=block_height,
+        fence=(nx * b / 2, ny * b / 2),
         keepout=(hx, hy),
         poses=poses,
         pose_reach=pose_reach,

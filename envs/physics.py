@@ -6,7 +6,7 @@ complete or its time limit is hit. The sites advance together, one substep at a 
 its own clock; a site that has reached its epoch stops while the others go on. The velocity
 controller, energy, stall and arrival tests run as compiled kernels over the (B, N) robot arrays
 (:mod:`arl.envs.kernels`), pymunk's step among them; only the rare discrete events (a waypoint
-passed, an arrival, a due timer, a depleted battery) call back into the individual sites, which the caller
+passed, an arrival, a due timer, a depleted battery, a robot stalled) call back into the individual sites, which the caller
 passes in (:class:`SiteCallbacks`; the store itself holds arrays only).
 
 In a substep a site with a moving robot steps its pymunk world by ``physics.dt`` (never by a sliver
@@ -35,6 +35,8 @@ class SiteCallbacks(Protocol):
 
     def give_up(self, r: int) -> None: ...
 
+    def reroute(self, r: int) -> None: ...
+
     def process_faults(self) -> None: ...
 
     def broadcast(self, progress: np.ndarray) -> None: ...
@@ -55,8 +57,8 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
     times = np.zeros((2, shape[0]))  # t_end, h
     times[0] = np.minimum(store.clock + cfg.physics.max_interval, store.time_limit)
     stepped = np.zeros(shape[0], dtype=bool)
-    flags = np.zeros((5, *shape), dtype=bool)
-    passed, dying, arrived, give_up = flags[1:]
+    flags = np.zeros((6, *shape), dtype=bool)
+    passed, dying, arrived, give_up, stuck = flags[1:]
     cmd = np.zeros((*shape, 2))
     energy = cfg.energy
     params = np.array([cfg.physics.dt, energy.idle_power, cfg.site.charge_power, energy.rolling_coeff, energy.gravity,
@@ -78,11 +80,13 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
                 sites[b].check_battery()
             stage = k.ARRIVALS
         elif code == k.ARRIVED:
-            # sites are independent: each one's arrivals, then its give-ups, in robot order
+            # sites are independent: each one's arrivals, then its give-ups, then its stuck robots, in robot order
             for b, r in _pairs(arrived):
                 sites[b].arrive(r)
             for b, r in _pairs(give_up):
                 sites[b].give_up(r)
+            for b, r in _pairs(stuck):
+                sites[b].reroute(r)
             stage = k.DUE
         else:  # each site: its faults, then its broadcasts (of the progress after them), then its timers
             which = due.nonzero()[0]

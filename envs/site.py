@@ -298,6 +298,16 @@ class Site:
         self.paths[r].pop(0)
         self._set_waypoint(r)
 
+    def reroute(self, r: int) -> None:
+        """Robot ``r`` stalled (and side-steps): if the straight way to its waypoint now runs into
+        the structure (others pushed it off its route, into the band around the footprint), it
+        plans its route again from where it is. Without this a robot pushed inside a corner
+        waypoint pressed on against the fence until it gave up its errand (issue 10)."""
+        st = self.state
+        if MOVING[st.status[r]] and self.layout.blocked(st.pos[r], st.waypoint[r], self.cfg.robot.radius):
+            self.paths[r] = self.layout.path(st.pos[r].copy(), st.goal[r].copy())
+            self._set_waypoint(r)
+
     def check_battery(self) -> None:
         """Clamp batteries to [0, capacity]; a robot whose battery ran out is dead."""
         np.clip(self.state.battery, 0.0, self.state.battery_capacity, out=self.state.battery)
