@@ -55,14 +55,9 @@ env:
   episode:
     time_limit: null
     time_limit_factor: 3.0
-  reward:
-    tau: 1.0
-    k: 0.01
-    lam: 10.0
-    credit: team
 algo:
-  name: ptq
   recharge_below: 0.2
+  name: ptq
 failures:
   downtime_fraction: 0.0
   mean_repair_time: 20.0
@@ -70,6 +65,16 @@ failures:
   comm_dropout: 0.0
   sensor_noise: 0.0
   name: none
+reward:
+  name: hierarchical
+  terms:
+    task_completion:
+      tau: 1.0
+    time_efficiency:
+      k: 0.01
+    collaboration:
+      lam: 10.0
+      credit: team
 structure_file: null
 algos:
 - ptq
@@ -80,6 +85,25 @@ algos:
 eval:
   episodes: 20
   seed: 0
-  progress: false
+  progress: true
+seed: 0
+checkpoint: null
+resume: null
+train:
+  n_envs: 8
+  steps_per_env: 32
+  iterations: 100
+  eval_every: 25
+  eval_episodes: 5
+  eval_seed: 10000
+  checkpoint_every: 25
+  time_budget: 0
+  threads: 0
+  progress: true
+logger:
+  csv: true
+  wandb:
+    mode: offline
+    project: arl-dta
 output: results/baselines/site10x100-none
-overwrite: false
+overwrite: true

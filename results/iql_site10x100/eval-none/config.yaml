@@ -55,14 +55,9 @@ env:
   episode:
     time_limit: null
     time_limit_factor: 3.0
-  reward:
-    tau: 1.0
-    k: 0.01
-    lam: 10.0
-    credit: team
 algo:
-  name: ptq
   recharge_below: 0.2
+  name: ptq
 failures:
   downtime_fraction: 0.0
   mean_repair_time: 20.0
@@ -91,9 +86,9 @@ algos:
 eval:
   episodes: 20
   seed: 0
-  progress: false
+  progress: true
 seed: 0
-checkpoint: outputs/iql_retrain/checkpoints/best.pt
+checkpoint: results/iql_site10x100/checkpoints/best.pt
 resume: null
 train:
   n_envs: 8
@@ -103,11 +98,13 @@ train:
   eval_episodes: 5
   eval_seed: 10000
   checkpoint_every: 25
+  time_budget: 0
+  threads: 0
   progress: true
 logger:
   csv: true
   wandb:
     mode: offline
     project: arl-dta
-output: outputs/iql_retrain/eval-none
+output: results/iql_site10x100/eval-none
 overwrite: true

@@ -55,14 +55,7 @@ env:
   episode:
     time_limit: null
     time_limit_factor: 3.0
-  reward:
-    tau: 1.0
-    k: 0.01
-    lam: 10.0
-    credit: team
 algo:
-  name: qmix
-  share_params: false
   depth: 2
   num_cells: 128
   lr: 0.001
@@ -78,7 +71,7 @@ algo:
   buffer_size: 50000
   updates_per_batch: 8
   max_grad_norm: 10.0
-  mixer: qmix
+  name: qmix
   mixing_embed_dim: 32
 failures:
   downtime_fraction: 0.0
@@ -107,9 +100,9 @@ algos:
 eval:
   episodes: 20
   seed: 0
-  progress: false
+  progress: true
 seed: 0
-checkpoint: outputs/qmix_retrain/checkpoints/best.pt
+checkpoint: results/qmix_site10x100/checkpoints/best.pt
 resume: null
 train:
   n_envs: 8
@@ -119,11 +112,13 @@ train:
   eval_episodes: 5
   eval_seed: 10000
   checkpoint_every: 25
+  time_budget: 0
+  threads: 0
   progress: true
 logger:
   csv: true
   wandb:
     mode: offline
     project: arl-dta
-output: outputs/qmix_retrain/eval-none
-overwrite: false
+output: results/qmix_site10x100/eval-none
+overwrite: true
