@@ -47,11 +47,18 @@ class SiteLayoutConfig:
     size: float = param(24.0, gt=0)  # side of the square site (m)
     n_depots: int = param(4, ge=1)  # block depots, spread along the site edges
     depot_capacity: int = param(1, ge=1)  # robots a depot serves at once; the rest queue
-    depot_supply: str = param("all", choices=("all", "nearest"))  # which depots stock a block: all | nearest (one, by carry path)
+    depot_supply: str = param("all", choices=("all", "nearest", "typed"))  # which depots stock a block: all | nearest (one, by carry path) | typed (those stocking its type)
     n_chargers: int = param(4, ge=1)  # chargers, in the site corners first
     charger_capacity: int = param(2, ge=1)  # robots a charger serves at once
     charge_power: float = param(200.0, gt=0)  # charging rate (W)
     clearance: float = param(0.35, ge=0)  # gap between structure footprint and a placing pose (m)
+
+
+@dataclass
+class BlockConfig:
+    n_types: int = param(1, ge=1, le=16)  # block types; with site.depot_supply=typed depot d stocks type d mod n_types
+    assignment: str = param("layer", choices=("layer", "stripes", "random"))  # each block's type: layer (z mod n) | stripes ((x + y) mod n) | random
+    seed: int = param(0, ge=0)  # of the random assignment
 
 
 @dataclass
@@ -113,6 +120,7 @@ class SiteConfig:
     robot: RobotConfig = section(RobotConfig)
     energy: EnergyConfig = section(EnergyConfig)
     site: SiteLayoutConfig = section(SiteLayoutConfig)
+    blocks: BlockConfig = section(BlockConfig)
     task: TaskConfig = section(TaskConfig)
     physics: PhysicsConfig = section(PhysicsConfig)
     decision: DecisionConfig = section(DecisionConfig)

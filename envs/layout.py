@@ -210,6 +210,33 @@ def _pose_ring(hx: float, hy: float, spacing: float) -> np.ndarray:
     return np.array(poses)
 
 
+def block_types(cfg: SiteConfig, structure: Structure) -> np.ndarray:
+    """(n_blocks,) type of every block (``env.blocks``): by layer, by diagonal stripes of
+    columns, or drawn with the assignment's own seed."""
+    n, cells = cfg.blocks.n_types, structure.cells
+    if cfg.blocks.assignment == "layer":
+        return cells[:, 2] % n
+    if cfg.blocks.assignment == "stripes":
+        return (cells[:, 0] + cells[:, 1]) % n
+    return np.random.default_rng(cfg.blocks.seed).integers(n, size=structure.n_blocks)
+
+
+def _stock(cfg: SiteConfig, structure: Structure, depots: np.ndarray, block_xy: np.ndarray,
+           carry_dist: np.ndarray) -> np.ndarray:
+    """(n_depots, n_blocks) which depot stocks which block under ``site.depot_supply`` ``nearest``
+    (only the depot with the shortest carry, ties by straight distance) or ``typed`` (the depots
+    of the block's type: depot d stocks type d mod ``blocks.n_types``)."""
+    n_dep = len(depots)
+    if cfg.site.depot_supply == "nearest":
+        straight = np.linalg.norm(depots[:, None, :] - block_xy[None, :, :], axis=-1)
+        stocked = np.lexsort((straight, np.round(carry_dist, 6)), axis=0)[0]
+        return np.arange(n_dep)[:, None] == stocked[None, :]
+    if n_dep < cfg.blocks.n_types:
+        raise ConfigError(f"env.site.n_depots: must be >= env.blocks.n_types ({cfg.blocks.n_types}) with "
+                          f"depot_supply typed (each type needs a depot), got {n_dep}")
+    return (np.arange(n_dep)[:, None] % cfg.blocks.n_types) == block_types(cfg, structure)[None, :]
+
+
 def build_layout(cfg: SiteConfig, structure: Structure) -> SiteLayout:
     """Lay out blocks, placing poses, depots and chargers; precompute carry-path lengths."""
     b = structure.block_size
@@ -260,10 +287,8 @@ def build_layout(cfg: SiteConfig, structure: Structure) -> SiteLayout:
     masked = np.where(pose_reach[None, :, :], layout.depot_pose_dist[:, None, :], np.inf)
     layout.best_pose[:] = masked.argmin(axis=2)
     layout.carry_dist[:] = masked.min(axis=2)
-    if cfg.site.depot_supply == "nearest":
-        straight = np.linalg.norm(depots[:, None, :] - block_xy[None, :, :], axis=-1)
-        stocked = np.lexsort((straight, np.round(layout.carry_dist, 6)), axis=0)[0]
-        layout.supply[:] = np.arange(n_dep)[:, None] == stocked[None, :]
+    if cfg.site.depot_supply != "all":
+        layout.supply[:] = _stock(cfg, structure, depots, block_xy, layout.carry_dist)
         layout.carry_dist[~layout.supply] = np.inf
     layout.pose_charger_dist[:] = layout.path_lengths(poses, chargers).min(axis=1)
     return layout

@@ -12,7 +12,7 @@ import numpy as np
 
 from .codes import ActionLayout
 from .config import SiteConfig
-from .layout import SiteLayout, build_layout
+from .layout import SiteLayout, block_types, build_layout
 from .state import GLOBAL_HEAD, Dims
 from .structure import Structure
 
@@ -68,7 +68,7 @@ class Scenario:
             "payload_limit": np.full(n, self.structure.block_mass),
             "drive_efficiency": np.full(n, energy.drive_efficiency),
             "empty_mass": np.full(n, robot.mass),
-            "block_type": np.zeros(nb, dtype=np.int64),
+            "block_type": block_types(cfg, self.structure).astype(np.int64),
             "block_mass": block_mass,
             "lift_energy": block_mass * energy.gravity * self.lift_height / energy.lift_efficiency,
         }
