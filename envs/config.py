@@ -34,6 +34,19 @@ class RobotConfig:
 
 
 @dataclass
+class FleetConfig:
+    """A second robot class: the last ``n_heavy`` robots are slow heavy carriers, the others the
+    standard robot of ``env.robot``, whose payload limit is the structure's block mass."""
+
+    n_heavy: int = param(0, ge=0)  # heavy carriers among the n_robots
+    heavy_speed: float = param(1.0, gt=0)  # their speed limit (m/s)
+    heavy_accel: float = param(0.6, gt=0)  # their acceleration limit (m/s^2)
+    heavy_battery: float = param(9000.0, gt=0)  # their usable battery energy (J)
+    heavy_payload: float = param(20.0, gt=0)  # the heaviest block they can carry (kg)
+    heavy_mass: float = param(35.0, gt=0)  # their mass without a block (kg)
+
+
+@dataclass
 class EnergyConfig:
     rolling_coeff: float = param(0.05, ge=0)  # rolling-resistance coefficient (dimensionless)
     drive_efficiency: float = param(0.8, gt=0, le=1)  # battery-to-wheel efficiency (0, 1]
@@ -59,6 +72,7 @@ class BlockConfig:
     n_types: int = param(1, ge=1, le=16)  # block types; with site.depot_supply=typed depot d stocks type d mod n_types
     assignment: str = param("layer", choices=("layer", "stripes", "random"))  # each block's type: layer (z mod n) | stripes ((x + y) mod n) | random
     seed: int = param(0, ge=0)  # of the random assignment
+    heavy_mass: float = param(0.0, ge=0)  # > 0: blocks of the last type weigh this (kg), and only robots with the payload carry them
 
 
 @dataclass
@@ -118,6 +132,7 @@ class SiteConfig:
     structure: str = "box5x5x4"  # shipped structure name or path to a structure YAML
     n_robots: int = param(10, ge=1)  # team size
     robot: RobotConfig = section(RobotConfig)
+    fleet: FleetConfig = section(FleetConfig)
     energy: EnergyConfig = section(EnergyConfig)
     site: SiteLayoutConfig = section(SiteLayoutConfig)
     blocks: BlockConfig = section(BlockConfig)

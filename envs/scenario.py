@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .codes import ActionLayout
-from .config import SiteConfig
+from .config import ConfigError, SiteConfig
 from .layout import SiteLayout, block_types, build_layout
 from .state import GLOBAL_HEAD, Dims
 from .structure import Structure
@@ -57,18 +57,33 @@ class Scenario:
 
     def _default_parameters(self) -> dict[str, np.ndarray]:
         """Value of every parameter field of the state (``reset=False``) but the time limit: the
-        config's robot, energy and structure numbers for every robot and block."""
+        config's robot, fleet, energy, block-type and structure numbers for every robot and block.
+        Raises :class:`ConfigError` for a fleet or block type that cannot be built."""
         cfg, n, nb = self.cfg, self.n_robots, self.n_blocks
-        robot, energy = cfg.robot, cfg.energy
+        robot, fleet, energy = cfg.robot, cfg.fleet, cfg.energy
+        if fleet.n_heavy > n:
+            raise ConfigError(f"env.fleet.n_heavy: must be <= env.n_robots ({n}), got {fleet.n_heavy}")
+        heavy = np.arange(n) >= n - fleet.n_heavy
+        pick = lambda standard, special: np.where(heavy, special, standard).astype(float)  # noqa: E731
+        payload = pick(self.structure.block_mass, fleet.heavy_payload)
+        block_type = block_types(cfg, self.structure).astype(np.int64)
         block_mass = np.full(nb, self.structure.block_mass)
+        if cfg.blocks.heavy_mass > 0:
+            if cfg.blocks.n_types < 2:
+                raise ConfigError(f"env.blocks.heavy_mass: needs env.blocks.n_types >= 2 (the last type is the heavy one), "
+                                  f"got n_types {cfg.blocks.n_types}")
+            block_mass[block_type == cfg.blocks.n_types - 1] = cfg.blocks.heavy_mass
+        if block_mass.max() > payload.max():
+            raise ConfigError(f"env.blocks.heavy_mass: {block_mass.max()} kg blocks exceed every robot's payload "
+                              f"(at most {payload.max()} kg: set env.fleet.n_heavy and heavy_payload)")
         return {
-            "max_speed": np.full(n, robot.max_speed),
-            "max_accel": np.full(n, robot.max_accel),
-            "battery_capacity": np.full(n, robot.battery_capacity),
-            "payload_limit": np.full(n, self.structure.block_mass),
+            "max_speed": pick(robot.max_speed, fleet.heavy_speed),
+            "max_accel": pick(robot.max_accel, fleet.heavy_accel),
+            "battery_capacity": pick(robot.battery_capacity, fleet.heavy_battery),
+            "payload_limit": payload,
             "drive_efficiency": np.full(n, energy.drive_efficiency),
-            "empty_mass": np.full(n, robot.mass),
-            "block_type": block_types(cfg, self.structure).astype(np.int64),
+            "empty_mass": pick(robot.mass, fleet.heavy_mass),
+            "block_type": block_type,
             "block_mass": block_mass,
             "lift_energy": block_mass * energy.gravity * self.lift_height / energy.lift_efficiency,
         }
@@ -78,15 +93,21 @@ class Scenario:
 
         The largest of: (1) total per-block work -- shortest carry from a depot that stocks the
         block, at the fastest robot's speed, picking, placing and lifting -- shared perfectly among
-        all robots; (2) depot throughput: all picks spread evenly over the depots, or the picks only
-        one depot stocks, whichever is larger, served on all of a depot's slots in parallel; (3)
-        the tallest column, built in sequence.
+        all robots, and for every block mass the work of the blocks at least that heavy shared
+        among the robots that can carry them, at the fastest one's speed (a heavy class of blocks
+        waits for its few carriers); (2) depot throughput: all picks spread evenly over the depots,
+        or the picks only one depot stocks, whichever is larger, served on all of a depot's slots in
+        parallel; (3) the tallest column, built in sequence.
         """
-        cfg, lay = self.cfg, self.layout
-        speed = self.parameters["max_speed"].max()
+        cfg, lay, par = self.cfg, self.layout, self.parameters
         handling = cfg.task.pick_time + cfg.task.place_time + self.block_z * cfg.task.lift_time_per_layer
-        per_block = lay.carry_dist.min(axis=0) / speed + handling
+        carry = lay.carry_dist.min(axis=0)
+        per_block = carry / par["max_speed"].max() + handling
         work = per_block.sum() / self.n_robots
+        for mass in np.unique(par["block_mass"])[1:]:  # the lightest mass is the all-robot case above
+            able, heavy = par["payload_limit"] >= mass, par["block_mass"] >= mass
+            share = (carry[heavy] / par["max_speed"][able].max() + handling[heavy]).sum() / able.sum()
+            work = max(work, share)
         only_here = lay.supply & (lay.supply.sum(axis=0) == 1)[None, :]
         picks = max(self.n_blocks / cfg.site.n_depots, float(only_here.sum(axis=1).max()))
         depot = picks * cfg.task.pick_time / cfg.site.depot_capacity

@@ -179,8 +179,8 @@ class Site:
         self.space.add(fence)
         positions = self._spawn_positions()
         self.bodies = []
-        for xy in positions:
-            body = pymunk.Body(cfg.robot.mass, math.inf)
+        for xy, mass in zip(positions, self.state.empty_mass.tolist()):
+            body = pymunk.Body(mass, math.inf)
             body.position = (float(xy[0]), float(xy[1]))
             shape = pymunk.Circle(body, cfg.robot.radius)
             shape.friction = 0.0

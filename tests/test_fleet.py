@@ -1,0 +1,70 @@
+"""Heterogeneous fleets (issue 10 §2): the last ``fleet.n_heavy`` robots are slow heavy carriers;
+blocks of the last type can weigh more than a standard robot carries, and then only heavy robots
+are offered, fetch and carry them; the time limit allows for the few carriers."""
+
+import numpy as np
+import pytest
+
+from arl.envs.codes import Status
+from arl.envs.config import ConfigError, load_scenario
+from arl.envs.scenario import Scenario
+from arl.envs.site import Site
+from arl.envs.structure import load_structure
+
+HEAVY = {"site": {"depot_supply": "typed"}, "blocks": {"n_types": 2, "heavy_mass": 15.0}, "fleet": {"n_heavy": 3}}
+
+
+def test_the_heavy_class_has_its_own_parameters_and_bodies():
+    site = Site(load_scenario("site10x100", **HEAVY))
+    site.reset(0)
+    st, fleet, robot = site.state, site.cfg.fleet, site.cfg.robot
+    heavy = np.arange(10) >= 7
+    assert (st.max_speed[heavy] == fleet.heavy_speed).all() and (st.max_speed[~heavy] == robot.max_speed).all()
+    assert (st.battery_capacity[heavy] == fleet.heavy_battery).all() and (st.battery[heavy] == fleet.heavy_battery).all()
+    assert (st.payload_limit[heavy] == fleet.heavy_payload).all() and (st.payload_limit[~heavy] == 5.0).all()
+    assert [b.mass for b in site.bodies] == st.empty_mass.tolist() == [robot.mass] * 7 + [fleet.heavy_mass] * 3
+    assert (st.block_mass[st.block_type == 1] == 15.0).all() and (st.block_mass[st.block_type == 0] == 5.0).all()
+
+
+def test_only_heavy_robots_are_offered_and_carry_heavy_blocks():
+    site = Site(load_scenario("site10x100", **HEAVY))
+    st = site.state
+    heavy_block = st.block_mass > 5.0
+    light_robot = st.payload_limit < 15.0
+    rng = np.random.default_rng(1)
+    site.reset(2)
+    carried = 0
+    while not (site.terminated or site.truncated) and site.time < 200:
+        offered = st.offers[light_robot]
+        assert not heavy_block[offered[offered >= 0]].any()
+        busy = light_robot & (st.task >= 0)
+        assert not heavy_block[st.task[busy]].any()
+        carried += int((st.carry & ~light_robot & heavy_block[np.maximum(st.task, 0)]).sum())
+        site.step(np.where(st.mask, rng.random(st.mask.shape), -1).argmax(1))
+    assert carried > 0
+
+
+def test_the_time_limit_allows_for_the_few_heavy_carriers():
+    box = load_structure("box5x5x4")
+    plain = Scenario(load_scenario("site10x100"), box)
+    heavy = Scenario(load_scenario("site10x100", **HEAVY), box)
+    bound = heavy.completion_lower_bound()
+    assert bound > plain.completion_lower_bound()
+    par, lay = heavy.parameters, heavy.layout
+    blocks = par["block_mass"] > 5.0
+    handling = 2.0 + 3.0 + heavy.block_z[blocks] * 1.0
+    assert bound >= (lay.carry_dist.min(axis=0)[blocks] / 1.0 + handling).sum() / 3 - 1e-9
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"fleet": {"n_heavy": 11}}, "env.fleet.n_heavy: must be <= env.n_robots (10), got 11"),
+        ({"blocks": {"heavy_mass": 15.0}}, "env.blocks.heavy_mass: needs env.blocks.n_types >= 2"),
+        ({"blocks": {"n_types": 2, "heavy_mass": 15.0}}, "env.blocks.heavy_mass: 15.0 kg blocks exceed every robot's payload"),
+    ],
+)
+def test_fleets_that_cannot_build_are_refused(overrides, message):
+    with pytest.raises(ConfigError) as err:
+        Scenario(load_scenario("site10x100", **overrides), load_structure("box5x5x4"))
+    assert message in str(err.value)
