@@ -4,7 +4,12 @@ Episode ``i`` of an evaluation with ``eval.seed = s`` always uses seed ``episode
 for the site (structure layout, spawn positions, fault draws, broadcast losses, sensor noise) and a
 separate derived seed for the policy's own randomness, so every method sees exactly the same
 episodes. TCT is reported two ways: over successful episodes only (``tct_*``), and censored
-(``tct_censored_*``), where a failed episode counts at the time limit.
+(``tct_censored_*``), where a failed episode counts at the time limit; both also divided by the
+scenario's completion-time lower bound (``tct_normalized_*``, ``tct_censored_normalized_*``), so
+scenarios of different sizes compare. Task success (``task_success_*``) is the share of accepted
+tasks that were completed, a mean over the episodes with at least one claim; the accepted tasks
+that were not are counted by how they were lost (``tasks_lost_fault``, ``tasks_lost_give_up``)
+or still held at the episode's end (``tasks_held``); see :meth:`arl.envs.site.Site.episode_metrics`.
 """
 
 from __future__ import annotations
@@ -33,12 +38,20 @@ EPISODE_FIELDS = (
     "tct",
     "time",
     "time_limit",
+    "lower_bound",
+    "tct_normalized",
     "energy",
     "blocks_placed",
     "blocks_total",
     "conflicts",
     "invalid_actions",
     "gave_up",
+    "claims",
+    "tasks_completed",
+    "tasks_lost_fault",
+    "tasks_lost_give_up",
+    "tasks_held",
+    "task_success",
     "idle_fraction",
     "utilization",
     "downtime_share",
@@ -77,11 +90,20 @@ class Evaluation:
         col = lambda k: [r[k] for r in self.rows]  # noqa: E731
         out: dict = {"method": self.method, "episodes": len(self.rows)}
         ok = [r["tct"] for r in self.rows if r["success"]]
+        censored = censored_tct(col("tct"), col("success"), col("time_limit"))
         for name, values in (
             ("tct", ok),
-            ("tct_censored", censored_tct(col("tct"), col("success"), col("time_limit"))),
+            ("tct_censored", censored),
+            ("tct_normalized", [r["tct_normalized"] for r in self.rows if r["success"]]),
+            ("tct_censored_normalized", [t / lb for t, lb in zip(censored, col("lower_bound"))]),
             ("ec", col("energy")),
             ("conflicts", col("conflicts")),
+            ("task_success", col("task_success")),  # NaN (no claims) episodes left out
+            ("claims", col("claims")),
+            ("tasks_completed", col("tasks_completed")),
+            ("tasks_lost_fault", col("tasks_lost_fault")),
+            ("tasks_lost_give_up", col("tasks_lost_give_up")),
+            ("tasks_held", col("tasks_held")),
             ("idle_fraction", col("idle_fraction")),
             ("utilization", col("utilization")),
             ("decision_ms", col("decision_ms")),
@@ -90,6 +112,7 @@ class Evaluation:
             out.update({f"{name}_mean": m, f"{name}_std": s, f"{name}_ci95": h})
         out["sr"] = 100.0 * float(np.mean(col("success"))) if self.rows else float("nan")
         out["blocks_placed_mean"] = float(np.mean(col("blocks_placed"))) if self.rows else float("nan")
+        out["lower_bound"] = float(np.mean(col("lower_bound"))) if self.rows else float("nan")
         extra = [k for k in (self.rows[0] if self.rows else {}) if k.startswith("policy_")]
         for k in extra:
             out[f"{k}_mean"] = float(np.mean(col(k)))
@@ -140,26 +163,36 @@ def evaluate(
     return result
 
 
-def _fmt(mean: float, std: float) -> str:
-    return "n/a" if np.isnan(mean) else f"{mean:.1f} ± {std:.1f}"
+def _fmt(mean: float, std: float, digits: int = 1) -> str:
+    return "n/a" if np.isnan(mean) else f"{mean:.{digits}f} ± {std:.{digits}f}"
 
 
 def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
-    """Table-1-style markdown: TCT (successful episodes and censored), EC, SR, decision time."""
+    """Table-1-style markdown: TCT (successful episodes and censored, in seconds and over the lower
+    bound), EC, SR, task success and how accepted tasks were lost, conflicts, decision time."""
+    bound = summaries[0]["lower_bound"] if summaries else float("nan")
     lines = [
         f"Scenario `{scenario}`, {summaries[0]['episodes'] if summaries else 0} episodes per method "
         "(mean ± std; ±CI is the 95% t interval of the mean).",
-        "TCT (s) is over successful episodes; censored TCT counts failed episodes at the time limit.",
+        "TCT (s) is over successful episodes; censored TCT counts failed episodes at the time limit; "
+        f"norm. = divided by the scenario's completion-time lower bound ({bound:.1f} s).",
+        "Task success: accepted tasks completed over accepted (episodes with claims); tasks lost: accepted tasks "
+        "dropped per episode because their robot went down, given up after stalling, or still held at the end.",
         "",
-        "| method | TCT (s) | censored TCT (s) | EC (kJ) | SR (%) | conflicts | decision (ms) |",
-        "|---|---|---|---|---|---|---|",
+        "| method | TCT (s) | censored TCT (s) | norm. TCT | norm. censored TCT | EC (kJ) | SR (%) "
+        "| task success (%) | tasks lost (fault / give-up / held) | conflicts | decision (ms) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summaries:
         lines.append(
             f"| {s['method']} | {_fmt(s['tct_mean'], s['tct_std'])} (±{s['tct_ci95']:.1f}) "
             f"| {_fmt(s['tct_censored_mean'], s['tct_censored_std'])} "
+            f"| {_fmt(s['tct_normalized_mean'], s['tct_normalized_std'], 2)} "
+            f"| {_fmt(s['tct_censored_normalized_mean'], s['tct_censored_normalized_std'], 2)} "
             f"| {_fmt(s['ec_mean'] / 1000, s['ec_std'] / 1000)} (±{s['ec_ci95'] / 1000:.2f}) "
-            f"| {s['sr']:.1f} | {s['conflicts_mean']:.1f} | {s['decision_ms_mean']:.3f} |"
+            f"| {s['sr']:.1f} | {_fmt(100 * s['task_success_mean'], 100 * s['task_success_std'])} "
+            f"| {s['tasks_lost_fault_mean']:.1f} / {s['tasks_lost_give_up_mean']:.1f} / {s['tasks_held_mean']:.1f} "
+            f"| {s['conflicts_mean']:.1f} | {s['decision_ms_mean']:.3f} |"
         )
     return "\n".join(lines)
 

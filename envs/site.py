@@ -253,6 +253,7 @@ class Site:
 
     def _claim(self, r: int, task: int, depot: int) -> None:
         lay = self.layout
+        self.state.claims[...] += 1
         self.state.block_state[task] = BlockState.CLAIMED
         self.state.block_owner[task] = r
         self.state.task[r] = task
@@ -307,16 +308,18 @@ class Site:
     def give_up(self, r: int) -> None:
         """Robot ``r`` stalled too long on one errand: it gives it up (the task became impossible)
         and needs a decision."""
-        self._abandon(r, Status.IDLE)
+        self.state.lost_give_up[...] += self._abandon(r, Status.IDLE)
         self.state.gave_up[...] += 1
 
-    def _abandon(self, r: int, status: int) -> None:
-        """Drop whatever the robot was doing (its task reopens, its charger slot frees) and stop."""
-        self._release_task(r)
+    def _abandon(self, r: int, status: int) -> bool:
+        """Drop whatever the robot was doing (its task reopens, its charger slot frees) and stop;
+        return whether it held a task."""
+        held = self._release_task(r)
         if self.state.charger[r] >= 0:
             self._leave_charger(r)
         self._stop(r, status)
         self.state.timer_end[r] = np.inf
+        return held
 
     def arrive(self, r: int) -> None:
         """Robot ``r`` reached its goal: it starts its next phase."""
@@ -431,11 +434,12 @@ class Site:
         self.state.carry[r] = False
         self.state.mass[r] = self.state.empty_mass[r]
 
-    def _release_task(self, r: int) -> None:
-        """Give a robot's task back: the block (dropped or never fetched) is open again."""
+    def _release_task(self, r: int) -> bool:
+        """Give a robot's task back: the block (dropped or never fetched) is open again; return
+        whether it held one."""
         t = int(self.state.task[r])
         if t < 0:
-            return
+            return False
         self.state.block_state[t] = BlockState.OPEN
         self.state.block_owner[t] = -1
         self.state.pose_users[self.state.pose[r]] -= 1
@@ -447,12 +451,13 @@ class Site:
             self.state.depot_load[d] -= 1
             self.state.depot[r] = -1
             self._serve_depot(d)
+        return True
 
     def _take_down(self, r: int, status: int) -> None:
         if DOWN[self.state.status[r]]:  # a robot under repair that now fails for good
             self.state.status[r] = max(self.state.status[r], status)
             return
-        self._abandon(r, status)
+        self.state.lost_fault[...] += self._abandon(r, status)
         self._freeze(r)
 
     def _freeze(self, r: int) -> None:
@@ -515,13 +520,24 @@ class Site:
         return {"placed": placed, "open": self.n_blocks - placed - transit, "in_transit": transit}
 
     def episode_metrics(self) -> dict[str, float]:
-        """Episode-level figures so far (TCT only meaningful when the structure is complete)."""
+        """Episode-level figures so far (TCT only meaningful when the structure is complete).
+
+        Every accepted task (``claims``) ends exactly one way: completed (its block placed), lost
+        to a fault (its robot went down), given up, or still held (``tasks_held``: at an
+        episode's end, the tasks the time limit cut off). ``task_success`` is completed over
+        accepted, NaN before any claim. ``lower_bound`` is the scenario's completion-time bound
+        (:meth:`~arl.envs.scenario.Scenario.completion_lower_bound`), the unit of ``tct_normalized``."""
         work_time, idle_time, down_time = self.state.phase_time.T
         alive_time = np.maximum(self.time - down_time, _EPS)
+        tct = self.time if self.terminated else float("nan")
+        claims = int(self.state.claims)
+        lower_bound = self.scenario.completion_lower_bound()
         return {
             "time": self.time,
             "success": float(self.terminated),
-            "tct": self.time if self.terminated else float("nan"),
+            "tct": tct,
+            "lower_bound": lower_bound,
+            "tct_normalized": tct / lower_bound,
             "energy": float(self.state.energy.sum()),
             "energy_motion": float(self.state.energy[:, 0].sum()),
             "energy_idle": float(self.state.energy[:, 1].sum()),
@@ -531,6 +547,12 @@ class Site:
             "conflicts": float(self.state.conflicts),
             "invalid_actions": float(self.state.invalid_actions),
             "gave_up": float(self.state.gave_up),
+            "claims": float(claims),
+            "tasks_completed": float(self.n_placed),
+            "tasks_lost_fault": float(self.state.lost_fault),
+            "tasks_lost_give_up": float(self.state.lost_give_up),
+            "tasks_held": float((self.state.task >= 0).sum()),
+            "task_success": self.n_placed / claims if claims else float("nan"),
             "utilization": float((work_time / alive_time).mean()),
             "idle_fraction": float((idle_time / alive_time).mean()),
             "downtime_share": float((down_time / max(self.time, _EPS)).mean()),

@@ -131,6 +131,9 @@ class SiteState:
     stab_num: Float = _spec((), "bonds", "lateral bonds of placed blocks whose neighbour is placed, counted twice")
     stab_den: Float = _spec((), "bonds", "lateral bonds of placed blocks")
     conflicts: Int = _spec((), "count", "claims lost to another robot this episode")
+    claims: Int = _spec((), "tasks", "tasks accepted this episode: claims won (a claim lost in a tie is a conflict)")
+    lost_fault: Int = _spec((), "tasks", "accepted tasks dropped this episode because their robot went down (fault or empty battery)")
+    lost_give_up: Int = _spec((), "tasks", "accepted tasks given back this episode after their robot stalled on them")
     invalid_actions: Int = _spec((), "count", "illegal actions replaced this episode")
     gave_up: Int = _spec((), "count", "errands given up after stalling this episode")
 
