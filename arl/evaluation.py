@@ -163,19 +163,33 @@ def evaluate(
     return result
 
 
+def recorded(summary: dict, key: str) -> float:
+    """A summary's ``key``; NaN where a summary recorded before that metric existed (results/)
+    lacks it."""
+    return summary.get(key, float("nan"))
+
+
 def _fmt(mean: float, std: float, digits: int = 1) -> str:
     return "n/a" if np.isnan(mean) else f"{mean:.{digits}f} ± {std:.{digits}f}"
+
+
+def _stat(summary: dict, name: str, scale: float = 1.0, digits: int = 1) -> str:
+    return _fmt(scale * recorded(summary, f"{name}_mean"), scale * recorded(summary, f"{name}_std"), digits)
+
+
+def _num(value: float) -> str:
+    return "n/a" if np.isnan(value) else f"{value:.1f}"
 
 
 def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
     """Table-1-style markdown: TCT (successful episodes and censored, in seconds and over the lower
     bound), EC, SR, task success and how accepted tasks were lost, conflicts, decision time."""
-    bound = summaries[0]["lower_bound"] if summaries else float("nan")
+    bound = recorded(summaries[0], "lower_bound") if summaries else float("nan")
     lines = [
         f"Scenario `{scenario}`, {summaries[0]['episodes'] if summaries else 0} episodes per method "
         "(mean ± std; ±CI is the 95% t interval of the mean).",
         "TCT (s) is over successful episodes; censored TCT counts failed episodes at the time limit; "
-        f"norm. = divided by the scenario's completion-time lower bound ({bound:.1f} s).",
+        f"norm. = divided by the scenario's completion-time lower bound ({_num(bound)} s).",
         "Task success: accepted tasks completed over accepted (episodes with claims); tasks lost: accepted tasks "
         "dropped per episode because their robot went down, given up after stalling, or still held at the end.",
         "",
@@ -184,14 +198,13 @@ def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summaries:
+        lost = " / ".join(_num(recorded(s, f"{k}_mean")) for k in ("tasks_lost_fault", "tasks_lost_give_up", "tasks_held"))
         lines.append(
             f"| {s['method']} | {_fmt(s['tct_mean'], s['tct_std'])} (±{s['tct_ci95']:.1f}) "
             f"| {_fmt(s['tct_censored_mean'], s['tct_censored_std'])} "
-            f"| {_fmt(s['tct_normalized_mean'], s['tct_normalized_std'], 2)} "
-            f"| {_fmt(s['tct_censored_normalized_mean'], s['tct_censored_normalized_std'], 2)} "
+            f"| {_stat(s, 'tct_normalized', digits=2)} | {_stat(s, 'tct_censored_normalized', digits=2)} "
             f"| {_fmt(s['ec_mean'] / 1000, s['ec_std'] / 1000)} (±{s['ec_ci95'] / 1000:.2f}) "
-            f"| {s['sr']:.1f} | {_fmt(100 * s['task_success_mean'], 100 * s['task_success_std'])} "
-            f"| {s['tasks_lost_fault_mean']:.1f} / {s['tasks_lost_give_up_mean']:.1f} / {s['tasks_held_mean']:.1f} "
+            f"| {s['sr']:.1f} | {_stat(s, 'task_success', scale=100)} | {lost} "
             f"| {s['conflicts_mean']:.1f} | {s['decision_ms_mean']:.3f} |"
         )
     return "\n".join(lines)

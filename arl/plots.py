@@ -10,6 +10,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from .evaluation import recorded  # noqa: E402
+
 
 def bar_chart(summaries: Sequence[dict], path: Path, title: str = "") -> None:
     """Bars of censored TCT (in seconds and over the scenario's lower bound), EC, SR and task
@@ -18,12 +20,12 @@ def bar_chart(summaries: Sequence[dict], path: Path, title: str = "") -> None:
     fig, axes = plt.subplots(1, 5, figsize=(20, 3.6))
     panels = [
         ("TCT, censored (s)", [s["tct_censored_mean"] for s in summaries], [s["tct_censored_ci95"] for s in summaries]),
-        ("TCT, censored / lower bound", [s["tct_censored_normalized_mean"] for s in summaries],
-         [s["tct_censored_normalized_ci95"] for s in summaries]),
+        ("TCT, censored / lower bound", [recorded(s, "tct_censored_normalized_mean") for s in summaries],
+         [recorded(s, "tct_censored_normalized_ci95") for s in summaries]),
         ("EC (kJ)", [s["ec_mean"] / 1000 for s in summaries], [s["ec_ci95"] / 1000 for s in summaries]),
         ("SR (%)", [s["sr"] for s in summaries], None),
-        ("task success (%)", [100 * s["task_success_mean"] for s in summaries],
-         [100 * s["task_success_ci95"] for s in summaries]),
+        ("task success (%)", [100 * recorded(s, "task_success_mean") for s in summaries],
+         [100 * recorded(s, "task_success_ci95") for s in summaries]),
     ]
     for ax, (label, values, err) in zip(axes, panels):
         ax.bar(names, values, yerr=err, capsize=4, color="#5a8fc2")

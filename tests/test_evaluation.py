@@ -8,7 +8,7 @@ from scipy import stats
 
 from arl.envs.config import load_scenario
 from arl.envs.site import Site
-from arl.evaluation import Evaluation, episode_seeds, evaluate, run_episode, write_results
+from arl.evaluation import Evaluation, episode_seeds, evaluate, markdown_table, run_episode, write_results
 from arl.plots import bar_chart
 from arl.registry import make_policy
 from arl.stats import censored_tct, mean_std_ci
@@ -69,6 +69,18 @@ def test_harness_writes_task_success_and_normalized_tct(tmp_path):
     assert f"{100 * ptq['task_success_mean']:.1f} ± {100 * ptq['task_success_std']:.1f}" in table
     bar_chart(result["summaries"], tmp_path / "benchmark.png")
     assert (tmp_path / "benchmark.png").stat().st_size > 0
+
+
+def test_summaries_recorded_before_task_success_still_render(tmp_path):
+    """results/ holds metrics.json files written before these metrics existed."""
+    new = ("tct_normalized", "tct_censored_normalized", "task_success", "claims", "tasks_", "lower_bound")
+    s = evaluate(load_scenario("site_small"), "ptq", lambda: make_policy("ptq"), 1, seed=0, progress=False).summary()
+    old = [{k: v for k, v in s.items() if not k.startswith(new)}]
+    table = markdown_table(old, "old")
+    assert "lower bound (n/a s)" in table and "| n/a | n/a |" in table and "| n/a / n/a / n/a |" in table
+    assert f"{s['tct_mean']:.1f} ± 0.0" in table
+    bar_chart(old, tmp_path / "old.png")
+    assert (tmp_path / "old.png").stat().st_size > 0
 
 
 def test_same_seed_same_metrics_and_seeds_are_fixed():
