@@ -10,6 +10,13 @@ env:
     battery_capacity: 6000.0
     reach: 2.1
     battery_reserve: 0.05
+  fleet:
+    n_heavy: 0
+    heavy_speed: 1.0
+    heavy_accel: 0.6
+    heavy_battery: 9000.0
+    heavy_payload: 20.0
+    heavy_mass: 35.0
   energy:
     rolling_coeff: 0.05
     drive_efficiency: 0.8
@@ -25,6 +32,11 @@ env:
     charger_capacity: 2
     charge_power: 200.0
     clearance: 0.35
+  blocks:
+    n_types: 1
+    assignment: layer
+    seed: 0
+    heavy_mass: 0.0
   task:
     pick_time: 2.0
     place_time: 3.0
