@@ -111,6 +111,7 @@ class ObsConfig:
     use_local: bool = True  # include s_local (own state, neighbours, depot, charger)
     use_task: bool = True  # include s_task (K candidate slots, current task)
     use_global: bool = True  # include s_global (broadcast progress vector)
+    use_classes: bool = False  # include s_class (own speed class and payload, each slot's block type and mass); off: the layout the shipped checkpoints know
     broadcast_period: float = param(5.0, gt=0)  # seconds between global-progress broadcasts
     n_near_robots: int = param(3, ge=0)  # nearest other robots in s_local
     n_near_blocks: int = param(3, ge=0)  # nearest placed blocks in s_local

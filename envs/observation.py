@@ -1,4 +1,5 @@
-"""Per-robot observations ``[s_local, s_task, s_global]`` and the global ``state``, as numpy.
+"""Per-robot observations ``[s_local, s_task, s_global, s_class]`` and the global ``state``, as numpy
+(``s_class``, the robot's class and each offered block's type, only with ``obs.use_classes``).
 
 Built for many sites at once: every function reads rows of a :class:`~arl.envs.store.SiteStore`
 and returns arrays with a leading site axis, so a batch of B sites costs one vectorized pass.
@@ -184,7 +185,8 @@ class ObservationBuilder:
         self.local_size = _OWN + 3 * self.m_rob + 4 * self.m_blk + 6 if o.use_local else 0
         self.task_size = len(TASK_SLOT_FEATURES) * self.k + 2 if o.use_task else 0
         self.global_size = GLOBAL_HEAD + o.n_layer_bins + 1 if o.use_global else 0
-        self.size = self.local_size + self.task_size + self.global_size
+        self.class_size = 2 + 2 * self.k if o.use_classes else 0
+        self.size = self.local_size + self.task_size + self.global_size + self.class_size
         self.state_size = _OWN * self.n + GLOBAL_HEAD + o.n_layer_bins
         self.column_xy = store.scenario.column_xy
         self.block_z = store.scenario.block_z
@@ -238,6 +240,23 @@ class ObservationBuilder:
         out[..., :-1] = st.snapshot[rows]
         out[..., -1] = (st.clock[rows][:, None] - st.snapshot_time[rows]) / self.cfg.obs.broadcast_period
 
+    def classes_part(self, rows: np.ndarray, out: np.ndarray) -> None:
+        """s_class of every robot of the sites at ``rows`` into ``out`` (R, n, 2 + 2 K): its speed
+        limit over the standard robot's, whether it can carry the site's heaviest block; then per
+        candidate slot the block's type (over the last type) and its mass (over the heaviest
+        block's), zero for an empty slot. Fixed size for any fleet and any number of types."""
+        st, cfg = self.store, self.cfg
+        k = self.k
+        heaviest = st.block_mass[rows].max(axis=1)[:, None]  # (R, 1)
+        out[..., 0] = st.max_speed[rows] / cfg.robot.max_speed
+        out[..., 1] = st.payload_limit[rows] >= heaviest
+        offers = st.offers[rows]
+        keep = offers >= 0
+        site = np.arange(len(rows))[:, None, None]
+        block = np.maximum(offers, 0)
+        out[..., 2 : 2 + k] = st.block_type[rows][site, block] / max(1, cfg.blocks.n_types - 1) * keep
+        out[..., 2 + k :] = st.block_mass[rows][site, block] / heaviest[:, :, None] * keep
+
     # ------------------------------------------------------------------ public
     def observe(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
         """(len(rows), n_robots, size) float32 observations of every robot (down robots included)
@@ -245,7 +264,7 @@ class ObservationBuilder:
         rows = np.asarray(rows, dtype=np.int64)
         o = self.cfg.obs
         out = np.empty((len(rows), self.n, self.size), dtype=np.float32)  # the parts write their float64 values into it
-        local, task, glob = np.split(out, [self.local_size, self.local_size + self.task_size], axis=-1)
+        local, task, glob, classes = np.split(out, np.cumsum([self.local_size, self.task_size, self.global_size]), axis=-1)
         if o.use_local:
             sigma = self.cfg.faults.sensor_noise
             noise = None
@@ -256,6 +275,8 @@ class ObservationBuilder:
             self.task(rows, task)
         if o.use_global:
             self.global_part(rows, glob)
+        if o.use_classes:
+            self.classes_part(rows, classes)
         return out
 
     def state(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:

@@ -68,3 +68,33 @@ def test_fleets_that_cannot_build_are_refused(overrides, message):
     with pytest.raises(ConfigError) as err:
         Scenario(load_scenario("site10x100", **overrides), load_structure("box5x5x4"))
     assert message in str(err.value)
+
+
+def test_s_class_shows_the_robot_class_and_each_slot_block_type_and_mass():
+    from arl.envs.core import EnvCore
+
+    plain = EnvCore(load_scenario("site10x100", **HEAVY))
+    core = EnvCore(load_scenario("site10x100", obs={"use_classes": True}, **HEAVY))
+    k = core.cfg.decision.n_candidates
+    assert core.obs.size == plain.obs.size + 2 + 2 * k  # off by default: the shipped layout is unchanged
+    rng = np.random.default_rng(0)
+    tr = core.reset(1)
+    st = core.site.state
+    for _ in range(60):
+        c = tr.observation[:, -(2 + 2 * k):]
+        assert np.allclose(c[:, 0], st.max_speed / 1.5, atol=1e-6)
+        assert np.array_equal(c[:, 1], (st.payload_limit >= 15.0).astype(np.float32))
+        offered = st.offers >= 0
+        block = np.maximum(st.offers, 0)
+        assert np.allclose(c[:, 2 : 2 + k], np.where(offered, st.block_type[block], 0.0), atol=1e-6)
+        assert np.allclose(c[:, 2 + k :], np.where(offered, st.block_mass[block] / 15.0, 0.0), atol=1e-6)
+        tr = core.step(np.where(tr.action_mask, rng.random(tr.action_mask.shape), -1).argmax(1))
+
+
+def test_the_torchrl_env_with_s_class_passes_its_spec_check():
+    from torchrl.envs.utils import check_env_specs
+
+    import arl
+
+    env = arl.make_env("site_small", batch_size=(2,), obs={"use_classes": True}, blocks={"n_types": 2})
+    check_env_specs(env)
