@@ -5,7 +5,7 @@ are offered, fetch and carry them; the time limit allows for the few carriers.""
 import numpy as np
 import pytest
 
-from arl.envs.codes import Status
+from arl.envs.codes import BlockState, Status
 from arl.envs.config import ConfigError, load_scenario
 from arl.envs.scenario import Scenario
 from arl.envs.site import Site
@@ -98,3 +98,19 @@ def test_the_torchrl_env_with_s_class_passes_its_spec_check():
 
     env = arl.make_env("site_small", batch_size=(2,), obs={"use_classes": True}, blocks={"n_types": 2})
     check_env_specs(env)
+
+
+def test_rendering_shows_block_types_heavy_carriers_and_a_legend():
+    from arl.envs.render import _type_colour, render_site
+
+    site = Site(load_scenario("site10x100", **HEAVY))
+    site.reset(1)
+    rng = np.random.default_rng(0)
+    while not (site.state.block_state[site.state.block_type == 1] == BlockState.PLACED).any():
+        site.step(np.where(site.state.mask, rng.random(site.state.mask.shape), -1).argmax(1))
+    img = render_site(site, size=480)
+    assert img.shape == (480 + 62, 480, 3)
+    colours = {tuple(c) for c in img.reshape(-1, 3).tolist()}
+    assert _type_colour(1) in colours and _type_colour(0) in colours  # legend swatches at least
+    site_colours = {tuple(c) for c in img[:480].reshape(-1, 3).tolist()}
+    assert _type_colour(1, 0.5) in site_colours  # the first type-1 block placed: layer 1, its column half as high as the structure
