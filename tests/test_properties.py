@@ -72,7 +72,8 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
         assert np.allclose(site.state.pos[still_down], pos_before[still_down]), "a failed robot moved"
         assert site.terminated == (site.n_placed == site.n_blocks)
         assert (site.state.status[dead_before] == Status.DEAD).all(), "a dead robot came back"
-        inside = (np.abs(site.state.pos[:, 0]) < fence[0] + r - 0.05) & (np.abs(site.state.pos[:, 1]) < fence[1] + r - 0.05)
+        slop = site.space.collision_slop  # pymunk lets shapes overlap this much (0.1 m) before it pushes them apart
+        inside = (np.abs(site.state.pos[:, 0]) < fence[0] + r - slop) & (np.abs(site.state.pos[:, 1]) < fence[1] + r - slop)
         assert not inside.any(), "a robot overlaps the structure"
         placing = (site.state.status == Status.PLACING) & ~placing_before
         if placing.any():  # checked when placing starts; robots nearby may nudge a placer a little
