@@ -287,7 +287,11 @@ class Trainer:
                 metrics["train/frames_per_s"] = self.state.frames / max(self.state.wall_s, 1e-9)
                 if self.state.iteration % cfg.eval_every == 0 or self.state.iteration == cfg.iterations:
                     summary = self.evaluate()
-                    metrics.update({"eval/tct_censored": summary["tct_censored_mean"], "eval/ec": summary["ec_mean"], "eval/sr": summary["sr"]})
+                    metrics.update({
+                        "eval/tct_censored": summary["tct_censored_mean"], "eval/ec": summary["ec_mean"], "eval/sr": summary["sr"],
+                        "eval/tct_censored_normalized": summary["tct_censored_normalized_mean"],
+                        "eval/task_success": summary["task_success_mean"],
+                    })
                     self.state.last_eval = summary["tct_censored_mean"]
                     if summary["tct_censored_mean"] < self.state.best_score:
                         self.state.best_score = summary["tct_censored_mean"]

@@ -204,6 +204,8 @@ def test_cli_train_resume_and_evaluate_from_checkpoint(tmp_path):
     assert res.returncode == 0, res.stderr
     assert (run / "logs" / "scalars" / "train" / "loss.csv").is_file() and (run / "config.yaml").is_file()
     assert (run / "logs" / "scalars" / "reward" / "collaboration.csv").is_file()
+    for name in ("task_success", "tct_censored_normalized"):  # issue 10's metrics, logged at every evaluation
+        assert (run / "logs" / "scalars" / "eval" / f"{name}.csv").is_file()
     assert (run / "curves.png").stat().st_size > 0
     res = arl("train", *CLI_TINY, "train.iterations=4", f"resume={run}")
     assert res.returncode == 0, res.stderr
