@@ -34,14 +34,22 @@ faults = st.fixed_dictionaries(
 )
 
 
+# scenario features of issue 10: typed depot stock, and a heavy block type with one heavy carrier
+features = st.sampled_from([
+    {},
+    {"site": {"depot_supply": "typed"}, "blocks": {"n_types": 2}},
+    {"blocks": {"n_types": 2, "assignment": "stripes", "heavy_mass": 10.0}, "fleet": {"n_heavy": 1}},
+])
+
+
 @settings(max_examples=int(os.environ.get("ARL_HYPOTHESIS_EXAMPLES", 60)), deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(structure=structures(), fault=faults, seed=st.integers(0, 2**16), n_robots=st.integers(1, 4))
-def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
-    cfg = load_scenario("site_small", n_robots=n_robots, faults=fault)
+@given(structure=structures(), fault=faults, seed=st.integers(0, 2**16), n_robots=st.integers(1, 4), feature=features)
+def test_invariants_hold_at_every_step(structure, fault, seed, n_robots, feature):
+    cfg = load_scenario("site_small", n_robots=n_robots, faults=fault, **feature)
     site = Site(cfg, structure)
     site.reset(seed)
     rng = np.random.default_rng(seed)
-    cap = cfg.robot.battery_capacity
+    cap = site.state.battery_capacity
     r = cfg.robot.radius
     fence = np.array(structure.footprint) * structure.block_size / 2
     placed_before = site.state.block_state == BlockState.PLACED
@@ -82,5 +90,9 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots):
         bodies = np.array([tuple(b.position) for b in site.bodies])  # down robots keep their place
         assert np.allclose(bodies, site.state.pos), "robot state and pymunk bodies disagree"
         assert tuple(site.space.static_body.velocity) == (0.0, 0.0), "walls and blocks were set in motion"
+        held = site.state.task >= 0
+        assert (site.state.block_mass[site.state.task[held]] <= site.state.payload_limit[held]).all(), "a block too heavy for its robot"
+        fetching = held & (site.state.depot >= 0)
+        assert site.layout.supply[site.state.depot[fetching], site.state.task[fetching]].all(), "fetched where not stocked"
         placed_before, energy_before = placed, energy
     assert site.terminated or site.truncated
