@@ -26,7 +26,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.errors import HydraException
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 from torchrl.record.loggers import CSVLogger
 
@@ -37,6 +37,7 @@ from .envs.core import EnvCore
 from .envs.render import write_episode_gif
 from .envs.schema import build, check_value
 from .envs.site import Site
+from .envs.generators import SPEC_PREFIX
 from .envs.structure import StructureError
 from .evaluation import EvalConfig, evaluate, write_results
 from .plots import bar_chart, training_curves
@@ -134,6 +135,8 @@ def _default_output(command: str, cfg: DictConfig) -> Path:
 def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
     """Validate a composed config for ``command``; raise :class:`UsageError` on the first problem."""
     site = _site_config(cfg)
+    with open_dict(cfg):  # the recorded config names the structure used (a group choice, file or generator spec)
+        cfg.env.structure = site.structure
     if command == "benchmark":
         names = list(cfg.algos)
         if not names:
@@ -306,11 +309,13 @@ def _split_sweeps(overrides: list[str]) -> list[list[str]]:
 
 
 def _is_path(value: str) -> bool:
-    return "/" in value or value.endswith((".yaml", ".yml"))
+    """Whether a ``structure=`` value names a file or a generator spec rather than a shipped structure."""
+    return "/" in value or value.endswith((".yaml", ".yml")) or value.startswith(SPEC_PREFIX)
 
 
 def _rewrite_structure_paths(overrides: list[str]) -> list[str]:
-    """``structure=path/to/file.yaml`` -> ``structure_file=...`` (a shipped name stays a group choice)."""
+    """``structure=path/to/file.yaml`` or ``structure=gen:FAMILY/...`` -> ``structure_file=...`` (a
+    shipped name stays a group choice)."""
     out = []
     for o in overrides:
         key, eq, value = o.partition("=")
@@ -322,7 +327,7 @@ def _check_group_choice(overrides: list[str]) -> None:
     for o in overrides:
         key, _, value = o.partition("=")
         if key in GROUPS and value not in _group_options(key):
-            tail = "; or a path to a .yaml file" if key == "structure" else ""
+            tail = f"; or a path to a .yaml file, or {SPEC_PREFIX}FAMILY/NAME:VALUE/..." if key == "structure" else ""
             raise UsageError(f"{key}: {value!r} unknown (allowed: {', '.join(_group_options(key))}{tail})")
 
 

@@ -11,7 +11,8 @@ defaults:
   - override hydra/hydra_logging: disabled
 
 # structure=NAME replaces the scenario's structure with a shipped one (configs/structure/);
-# structure=path/to/file.yaml (any path with a / or ending in .yaml) loads a file of your own.
+# structure=path/to/file.yaml (any path with a / or ending in .yaml) loads a file of your own;
+# structure=gen:FAMILY/NAME:VALUE/... generates one (arl/envs/generators.py).
 structure_file: null
 algos: [ptq, planner, auction, greedy, random]  # the methods `arl benchmark` compares
 eval:

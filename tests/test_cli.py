@@ -35,6 +35,15 @@ def test_benchmark_writes_chart_and_render_writes_gif(tmp_path):
     assert res.returncode == 0 and gif.stat().st_size > 0
 
 
+@pytest.mark.parametrize("value", ["gen:towers", "gen:towers/seed:2/count:4"])
+def test_structure_by_generator_spec(tmp_path, value):
+    out = tmp_path / "gen"
+    res = arl("evaluate", "algo=greedy", "env=site_small", f"structure={value}", "eval.episodes=1", f"output={out}")
+    assert res.returncode == 0, res.stderr
+    structure = yaml.safe_load((out / "config.yaml").read_text())["env"]["structure"]
+    assert structure == value
+
+
 def test_structure_by_path_and_multirun(tmp_path):
     path = tmp_path / "mine.yaml"
     path.write_text(yaml.safe_dump({"name": "mine", "layers": ["##\n##", "#.\n.."]}))
