@@ -308,7 +308,7 @@ def _split_sweeps(overrides: list[str]) -> list[list[str]]:
     return [list(c) for c in itertools.product(*choices)]
 
 
-def _is_path(value: str) -> bool:
+def _names_file_or_spec(value: str) -> bool:
     """Whether a ``structure=`` value names a file or a generator spec rather than a shipped structure."""
     return "/" in value or value.endswith((".yaml", ".yml")) or value.startswith(SPEC_PREFIX)
 
@@ -319,7 +319,7 @@ def _rewrite_structure_paths(overrides: list[str]) -> list[str]:
     out = []
     for o in overrides:
         key, eq, value = o.partition("=")
-        out.append(f"structure_file={value}" if key == "structure" and eq and _is_path(value) else o)
+        out.append(f"structure_file={value}" if key == "structure" and eq and _names_file_or_spec(value) else o)
     return out
 
 

@@ -61,9 +61,6 @@ class Family:
     seeded: bool
     doc: str
 
-    def defaults(self) -> dict[str, int]:
-        return {p.name: p.default for p in self.params} | ({"seed": 0} if self.seeded else {})
-
 
 # ---------------------------------------------------------------------- fixed shapes
 def _box(_rng: None, nx: int, ny: int, nz: int) -> np.ndarray:
@@ -71,9 +68,8 @@ def _box(_rng: None, nx: int, ny: int, nz: int) -> np.ndarray:
 
 
 def _pyramid(_rng: None, base: int) -> np.ndarray:
-    x = np.arange(base)
-    ring = np.minimum(np.minimum(x, base - 1 - x)[:, None], np.minimum(x, base - 1 - x)[None, :])
-    return ring + 1
+    edge = np.minimum(np.arange(base), base - 1 - np.arange(base))  # cells in from the nearer edge
+    return np.minimum(edge[:, None], edge[None, :]) + 1
 
 
 def _wall(_rng: None, length: int, height: int) -> np.ndarray:
@@ -256,6 +252,11 @@ def _carve(h: np.ndarray) -> np.ndarray:
     x, y = np.arange(h.shape[0])[:, None], np.arange(h.shape[1])[None, :]
     depth = np.minimum(np.minimum(x - x0, x1 - x), np.minimum(y - y0, y1 - y))
     return np.where(depth > MAX_DEPTH, 0, h)
+
+
+def canonical(name: Any, params: Mapping[str, Any], where: str = "<generator>") -> str:
+    """The spec string of family ``name`` with ``params`` completed by their defaults (checked)."""
+    return spec(name, _check(_family(name, where), params, where))
 
 
 def generate(name: Any, params: Mapping[str, Any], where: str = "<generator>") -> tuple[str, np.ndarray]:

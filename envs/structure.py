@@ -16,7 +16,7 @@ import numpy as np
 import yaml
 
 from ..configs import CONFIG_ROOT
-from .generators import SPEC_PREFIX, StructureError, generate, parse_spec
+from .generators import SPEC_PREFIX, StructureError, canonical, generate, parse_spec
 
 STRUCTURE_DIR = CONFIG_ROOT / "structure"
 BLOCK_CHAR = "#"
@@ -164,7 +164,7 @@ def load_structure(name_or_path: str | Path) -> Structure:
     (``gen:FAMILY/NAME:VALUE/...``, :mod:`arl.envs.generators`)."""
     if str(name_or_path).startswith(SPEC_PREFIX):
         family, params = parse_spec(str(name_or_path))
-        name, _ = generate(family, params, f"structure {str(name_or_path)!r}")
+        name = canonical(family, params, f"structure {str(name_or_path)!r}")
         return structure_from_dict({"name": name, "generator": {"type": family, **params}}, where=name)
     path = resolve_structure_path(name_or_path)
     if not path.exists():
