@@ -11,11 +11,14 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import NamedTuple
 
 import numpy as np
 
 from ..envs.codes import ActionLayout, BlockState
 from ..envs.core import Transition
+from ..envs.offers import ESTIMATE_INPUTS, task_estimates
 from ..envs.schema import param
 from ..envs.site import Site
 
@@ -25,6 +28,38 @@ class BatteryRuleConfig:
     """The battery rule every rule-based baseline shares (their configs extend this one)."""
 
     recharge_below: float = param(0.2, ge=0.0, le=1.0)  # go recharge below this battery share
+
+
+class Estimates(NamedTuple):
+    """(M, T) figures of robot i doing task j, as the env's offers compute them."""
+
+    eta: np.ndarray  # estimated completion time (s)
+    depot: np.ndarray  # depot it would fetch the block from
+    energy: np.ndarray  # battery energy it needs (J), the way to a charger and the reserve included
+    end: np.ndarray  # (M, T, 2) the placing pose where the task ends (m)
+
+
+class TaskEstimator:
+    """The env's task estimates for any robot, task and starting point, so planners can chain
+    tasks (start the next one at the pose where the last ends) and plan for robots that are still
+    busy. It works on a copy of the site's row taken when the context was made, like the rest of
+    the context."""
+
+    __slots__ = ("_store",)
+
+    def __init__(self, site: Site) -> None:
+        row = slice(site.row, site.row + 1)
+        self._store = SimpleNamespace(scenario=site.scenario,
+                                      **{name: _frozen(getattr(site.store, name)[row]) for name in ESTIMATE_INPUTS})
+
+    def __call__(self, robots: np.ndarray, tasks: np.ndarray, start: np.ndarray | None = None) -> Estimates:
+        """Estimates of each of ``robots`` doing each of ``tasks``, setting out from ``start``
+        ((M, 2); default: where each robot was)."""
+        robots = np.asarray(robots, dtype=np.int64).reshape(-1)
+        tasks = np.asarray(tasks, dtype=np.int64).reshape(-1)
+        eta, depot, energy = task_estimates(self._store, np.zeros(len(robots), dtype=np.int64), robots, tasks, start)
+        lay = self._store.scenario.layout
+        return Estimates(eta, depot, energy, lay.poses[lay.best_pose[depot, tasks[None, :]]])
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -48,6 +83,7 @@ class DecisionContext:
     offer_valid: np.ndarray  # (n, k) bool: the battery covers the offer and the way to a charger after it
     block_state: np.ndarray  # (n_blocks,) int: codes.BlockState
     task_queue: np.ndarray  # open blocks, highest priority first (lower layers, then row-major order)
+    estimate: TaskEstimator | None = None  # estimates for any robot, task and start (None in hand-made contexts)
 
 
 def _frozen(x: np.ndarray) -> np.ndarray:
@@ -76,6 +112,7 @@ def decision_context(site: Site, tr: Transition) -> DecisionContext:
         offer_valid=_frozen(st.offer_valid),
         block_state=_frozen(st.block_state),
         task_queue=_frozen(np.flatnonzero(st.block_state == BlockState.OPEN)),
+        estimate=TaskEstimator(site),
     )
 
 

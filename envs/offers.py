@@ -180,13 +180,13 @@ def compute_offers(store: SiteStore, rows: Sequence[int] | np.ndarray) -> None:
 
 @njit
 def _estimates(params, sites, robots, tasks, hx, hy, depots, depot_load, carry_dist, best_pose, pose_charger_dist,
-               block_z, pos, max_speed, max_accel, capacity, drive_efficiency, empty_mass, block_mass, lift_energy):
+               block_z, start, max_speed, max_accel, capacity, drive_efficiency, empty_mass, block_mass, lift_energy):
     eta = np.empty((len(sites), len(tasks)))
     depot = np.empty((len(sites), len(tasks)), dtype=np.int64)
     need = np.empty((len(sites), len(tasks)))
     for i in range(len(sites)):
         b, r = sites[i], robots[i]
-        dist = _path_lengths(pos[b, r : r + 1], depots, hx, hy)[0]
+        dist = _path_lengths(start[i : i + 1], depots, hx, hy)[0]
         for j in range(len(tasks)):
             eta[i, j], depot[i, j] = estimate(params, b, r, tasks[j], dist, depot_load, carry_dist, block_z,
                                               max_speed, max_accel)
@@ -196,15 +196,24 @@ def _estimates(params, sites, robots, tasks, hx, hy, depots, depot_load, carry_d
     return eta, depot, need
 
 
-def task_estimates(store: SiteStore, sites: np.ndarray, robots: np.ndarray, tasks: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+# the store fields task_estimates reads (a planner's snapshot of one site copies these)
+ESTIMATE_INPUTS = ("pos", "depot_load", "max_speed", "max_accel", "battery_capacity", "drive_efficiency", "empty_mass",
+                   "block_mass", "lift_energy")
+
+
+def task_estimates(store: SiteStore, sites: np.ndarray, robots: np.ndarray, tasks: np.ndarray,
+                   start: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(M, T) estimated completion time (s), best depot, and energy needed (J, incl. the way to a
     charger and the reserve) for robot ``robots[i]`` of site ``sites[i]`` doing each of ``tasks``,
     with that robot's speed, acceleration, mass and efficiency and each block's mass: the figures
-    its offers carry."""
+    its offers carry. ``start`` (M, 2) sets where each robot sets out from (default: where it is),
+    so planners can chain tasks from the pose where an earlier one ends."""
     sc = store.scenario
     lay = sc.layout
     as_int = lambda x: np.asarray(x, dtype=np.int64).reshape(-1)  # noqa: E731
-    return _estimates(offer_params(store), as_int(sites), as_int(robots), as_int(tasks), *lay.keepout, lay.depots,
-                      store.depot_load, lay.carry_dist, lay.best_pose, lay.pose_charger_dist, sc.block_z, store.pos,
+    sites, robots = as_int(sites), as_int(robots)
+    start = store.pos[sites, robots] if start is None else np.asarray(start, dtype=float).reshape(len(sites), 2)
+    return _estimates(offer_params(store), sites, robots, as_int(tasks), *lay.keepout, lay.depots,
+                      store.depot_load, lay.carry_dist, lay.best_pose, lay.pose_charger_dist, sc.block_z, start,
                       store.max_speed, store.max_accel, store.battery_capacity, store.drive_efficiency,
                       store.empty_mass, store.block_mass, store.lift_energy)

@@ -161,6 +161,23 @@ def test_context_matches_the_site_and_is_a_snapshot():
     assert np.array_equal(ctx.offers, offers)
 
 
+def test_context_estimator_gives_the_offers_figures_from_any_start_and_is_a_snapshot():
+    core, _, ctx = _context()
+    robots, slots = np.nonzero(ctx.offers >= 0)
+    est = ctx.estimate(robots, np.unique(ctx.offers[robots, slots]))
+    cols = np.searchsorted(np.unique(ctx.offers[robots, slots]), ctx.offers[robots, slots])
+    assert np.allclose(est.eta[np.arange(len(robots)), cols], ctx.offer_eta[robots, slots])
+    lay = core.site.layout
+    assert np.allclose(est.end, lay.poses[lay.best_pose[est.depot, np.unique(ctx.offers[robots, slots])[None, :]]])
+    tasks = ctx.task_queue[:3]
+    here = ctx.estimate([0], tasks)
+    far = ctx.estimate([0], tasks, start=ctx.pos[[0]] + [[30.0, 30.0]])
+    assert (far.eta > here.eta).all() and (far.energy > here.energy).all()
+    core.step(np.where(ctx.action_mask, np.arange(ctx.actions.n)[::-1], -1).argmax(1))
+    core.reset(9)
+    assert np.array_equal(ctx.estimate([0], tasks).eta, here.eta)
+
+
 @pytest.mark.parametrize("name", BASELINES)
 def test_every_baseline_acts_from_the_context_alone(name):
     core, _, ctx = _context()
