@@ -76,6 +76,18 @@ class BlockConfig:
 
 
 @dataclass
+class DeliveryConfig:
+    """Material deliveries (``arl.envs.deliveries``): each depot starts with a share of the blocks
+    it supplies and receives the rest in batches over the episode, on a schedule drawn from
+    ``seed``, so tasks appear over time. ``initial`` 1 (the default) stocks everything at once."""
+
+    initial: float = param(1.0, ge=0, le=1)  # share of each depot's blocks in stock at the start [0, 1]
+    batch: int = param(10, ge=1)  # blocks per delivery
+    interval: float = param(30.0, gt=0)  # mean time between two deliveries to one depot (s); gaps drawn uniformly in [0.5, 1.5] x interval
+    seed: int = param(0, ge=0)  # of the schedule (fixed per scenario: every episode gets the same deliveries)
+
+
+@dataclass
 class TaskConfig:
     pick_time: float = param(2.0, ge=0)  # time to load a block at a depot (s)
     place_time: float = param(3.0, ge=0)  # time to place a block on the ground layer (s)
@@ -112,6 +124,7 @@ class ObsConfig:
     use_task: bool = True  # include s_task (K candidate slots, current task)
     use_global: bool = True  # include s_global (broadcast progress vector)
     use_classes: bool = False  # include s_class (own speed class and payload, each slot's block type and mass); off: the layout the shipped checkpoints know
+    use_deliveries: bool = False  # include s_delivery (blocks still to be delivered, time to the next delivery, each slot's depot stock); off: the layout the shipped checkpoints know
     broadcast_period: float = param(5.0, gt=0)  # seconds between global-progress broadcasts
     n_near_robots: int = param(3, ge=0)  # nearest other robots in s_local
     n_near_blocks: int = param(3, ge=0)  # nearest placed blocks in s_local
@@ -137,6 +150,7 @@ class SiteConfig:
     energy: EnergyConfig = section(EnergyConfig)
     site: SiteLayoutConfig = section(SiteLayoutConfig)
     blocks: BlockConfig = section(BlockConfig)
+    deliveries: DeliveryConfig = section(DeliveryConfig)
     task: TaskConfig = section(TaskConfig)
     physics: PhysicsConfig = section(PhysicsConfig)
     decision: DecisionConfig = section(DecisionConfig)

@@ -47,11 +47,11 @@ DONE, PASSED, DYING, ARRIVED, TIMERS = range(-1, -6, -1)
 
 
 @njit
-def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast, dt, live,
+def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_delivery, next_broadcast, dt, live,
          counts, h, stepped, moving, order, passed, dying, arrived, give_up, stuck, due):
     """Drop the sites that reached their epoch from the live sites ``live[:counts[1]]`` (ascending),
     clearing their flags; for the rest pick the substep ``h``: ``dt`` (capped at the time limit)
-    while a robot moves, else a jump to the next timer, fault or broadcast. ``stepped`` marks sites
+    while a robot moves, else a jump to the next timer, fault, delivery or broadcast. ``stepped`` marks sites
     whose pymunk world steps, ``moving`` their moving robots; ``counts[0]`` becomes how many sites
     step (their indices lead ``order``). Returns whether any site is still live."""
     n_live = 0
@@ -87,7 +87,7 @@ def plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fau
                 for r in range(status.shape[1]):
                     moving[b, r] = MOVING[status[b, r]]
         else:
-            nxt = min(min(timer_end[b].min(), next_fault[b]), next_broadcast[b])
+            nxt = min(min(min(timer_end[b].min(), next_fault[b]), next_delivery[b]), next_broadcast[b])
             h[b] = max(min(nxt, t_end[b]) - clock[b], 0.0)
     counts[0] = n_stepped
     counts[1] = n_live
@@ -228,12 +228,12 @@ def stalls_and_arrivals(live, n_live, status, h, stepped, moving, speed, vel, po
 
 
 # what is due at a site, as bits of ``due_sites``' codes
-DUE_FAULT, DUE_BROADCAST, DUE_TIMER = 1, 2, 4
+DUE_FAULT, DUE_BROADCAST, DUE_TIMER, DUE_DELIVERY = 1, 2, 4, 8
 
 
 @njit
-def due_sites(live, n_live, clock, timer_end, next_fault, next_broadcast, due):
-    """Live sites with a timer, fault or broadcast due now: ``due[b]`` is the sum of the
+def due_sites(live, n_live, clock, timer_end, next_fault, next_delivery, next_broadcast, due):
+    """Live sites with a timer, fault, delivery or broadcast due now: ``due[b]`` is the sum of the
     ``DUE_*`` bits of what is due at site ``b``; returns whether any."""
     found = False
     for b in live[:n_live]:
@@ -241,6 +241,8 @@ def due_sites(live, n_live, clock, timer_end, next_fault, next_broadcast, due):
         now = clock[b] + EPS
         if next_fault[b] <= now:
             due[b] |= DUE_FAULT
+        if next_delivery[b] <= now:
+            due[b] |= DUE_DELIVERY
         if next_broadcast[b] <= now:
             due[b] |= DUE_BROADCAST
         for r in range(timer_end.shape[1]):
@@ -252,7 +254,7 @@ def due_sites(live, n_live, clock, timer_end, next_fault, next_broadcast, due):
 
 @njit
 def substep(stage, counts, index, status, clock, times, placed, n_blocks, time_limit, timer_end, next_fault,
-            next_broadcast, params, stepped, flags, has_more, waypoint, pos, vel, waypoint_rest, sidestep_until,
+            next_delivery, next_broadcast, params, stepped, flags, has_more, waypoint, pos, vel, waypoint_rest, sidestep_until,
             side_sign, v_max, a_max, cmd, speeds, mass, energy, battery, phase_time, capacity, drive_efficiency,
             goal, goal_radius, task, block_xy, stall_time, pose_stall, errand_stall, space, robot_of, n_native,
             commands, state, num, data, fns, timespec, seconds):
@@ -273,8 +275,8 @@ def substep(stage, counts, index, status, clock, times, placed, n_blocks, time_l
                                                                    params[4], params[5])
     while True:
         if stage == PLAN:
-            if not plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_broadcast,
-                        dt, live, counts, h, stepped, moving, order, passed, dying, arrived, give_up, stuck, due):
+            if not plan(status, clock, t_end, placed, n_blocks, time_limit, timer_end, next_fault, next_delivery,
+                        next_broadcast, dt, live, counts, h, stepped, moving, order, passed, dying, arrived, give_up, stuck, due):
                 return DONE
             stage = COMMAND
             if passed_waypoints(live, counts[1], moving, has_more, waypoint, pos, passed):
@@ -298,5 +300,5 @@ def substep(stage, counts, index, status, clock, times, placed, n_blocks, time_l
                                    sidestep_until, arrived, give_up, stuck):
                 return ARRIVED
         stage = PLAN
-        if due_sites(live, counts[1], clock, timer_end, next_fault, next_broadcast, due):
+        if due_sites(live, counts[1], clock, timer_end, next_fault, next_delivery, next_broadcast, due):
             return TIMERS

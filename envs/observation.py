@@ -1,5 +1,6 @@
-"""Per-robot observations ``[s_local, s_task, s_global, s_class]`` and the global ``state``, as numpy
-(``s_class``, the robot's class and each offered block's type, only with ``obs.use_classes``).
+"""Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery]`` and the global
+``state``, as numpy (``s_class``, the robot's class and each offered block's type, only with
+``obs.use_classes``; ``s_delivery``, the material deliveries, only with ``obs.use_deliveries``).
 
 Built for many sites at once: every function reads rows of a :class:`~arl.envs.store.SiteStore`
 and returns arrays with a leading site axis, so a batch of B sites costs one vectorized pass.
@@ -186,7 +187,8 @@ class ObservationBuilder:
         self.task_size = len(TASK_SLOT_FEATURES) * self.k + 2 if o.use_task else 0
         self.global_size = GLOBAL_HEAD + o.n_layer_bins + 1 if o.use_global else 0
         self.class_size = 2 + 2 * self.k if o.use_classes else 0
-        self.size = self.local_size + self.task_size + self.global_size + self.class_size
+        self.delivery_size = 2 + self.k if o.use_deliveries else 0
+        self.size = self.local_size + self.task_size + self.global_size + self.class_size + self.delivery_size
         self.state_size = _OWN * self.n + GLOBAL_HEAD + o.n_layer_bins
         self.column_xy = store.scenario.column_xy
         self.block_z = store.scenario.block_z
@@ -257,6 +259,21 @@ class ObservationBuilder:
         out[..., 2 : 2 + k] = st.block_type[rows][site, block] / max(1, cfg.blocks.n_types - 1) * keep
         out[..., 2 + k :] = st.block_mass[rows][site, block] / heaviest[:, :, None] * keep
 
+    def deliveries_part(self, rows: np.ndarray, out: np.ndarray) -> None:
+        """s_delivery of every robot of the sites at ``rows`` into ``out`` (R, n, 2 + K): the share
+        of the structure still to be delivered, the time to the next delivery (1 when none is
+        left), then per candidate slot the free stock at its depot in delivery batches (at most 1;
+        zero for an empty slot). Without deliveries: 0, 1 and 1 per filled slot."""
+        st, sched = self.store, self.store.scenario.deliveries
+        clock = st.clock[rows]
+        i = np.searchsorted(sched.times, clock + 1e-9, side="right")  # (R,) first delivery still to come
+        left = np.append(np.cumsum(sched.counts[::-1])[::-1], 0)[i]
+        out[..., 0] = (left / st.scenario.n_blocks)[:, None]
+        out[..., 1] = np.minimum((np.append(sched.times, np.inf)[i] - clock) / ETA_SCALE, 1.0)[:, None]
+        free = np.minimum((st.depot_stock[rows] - st.depot_load[rows]) / self.cfg.deliveries.batch, 1.0)  # (R, D)
+        depot = st.offer_depot[rows]
+        out[..., 2:] = np.take_along_axis(free[:, None, :], np.maximum(depot, 0), axis=2) * (depot >= 0)
+
     # ------------------------------------------------------------------ public
     def observe(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
         """(len(rows), n_robots, size) float32 observations of every robot (down robots included)
@@ -264,7 +281,8 @@ class ObservationBuilder:
         rows = np.asarray(rows, dtype=np.int64)
         o = self.cfg.obs
         out = np.empty((len(rows), self.n, self.size), dtype=np.float32)  # the parts write their float64 values into it
-        local, task, glob, classes = np.split(out, np.cumsum([self.local_size, self.task_size, self.global_size]), axis=-1)
+        sizes = [self.local_size, self.task_size, self.global_size, self.class_size]
+        local, task, glob, classes, deliveries = np.split(out, np.cumsum(sizes), axis=-1)
         if o.use_local:
             sigma = self.cfg.faults.sensor_noise
             noise = None
@@ -277,6 +295,8 @@ class ObservationBuilder:
             self.global_part(rows, glob)
         if o.use_classes:
             self.classes_part(rows, classes)
+        if o.use_deliveries:
+            self.deliveries_part(rows, deliveries)
         return out
 
     def state(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:

@@ -59,13 +59,16 @@ def critical_energy(params, b, r, pos, chargers, capacity, empty_mass, drive_eff
 
 
 @njit
-def estimate(params, b, r, t, dist, depot_load, carry_dist, block_z, max_speed, max_accel):
+def estimate(params, b, r, t, dist, depot_load, depot_stock, carry_dist, block_z, max_speed, max_accel):
     """(estimated completion time (s), best depot) of robot ``r`` of site ``b`` doing block ``t``,
-    ``dist`` being its path lengths to the depots: the depot that minimises the drive there, the
-    queue and the carry, with two accelerating and braking losses and the handling times."""
+    ``dist`` being its path lengths to the depots: among the depots with a block in stock that no
+    assigned robot will pick, the one that minimises the drive there, the queue and the carry, with
+    two accelerating and braking losses and the handling times; inf when no depot has one."""
     speed = max_speed[b, r]
     depot, best = 0, np.inf
     for d in range(len(dist)):
+        if depot_stock[b, d] <= depot_load[b, d]:
+            continue
         wait = depot_load[b, d] * params[PICK] / params[DEPOT_CAPACITY]
         total = (dist[d] + carry_dist[d, t]) / speed + wait
         if total < best:
@@ -92,14 +95,14 @@ def energy_need(params, b, r, t, depot, eta, dist, carry_dist, best_pose, pose_c
 
 @njit
 def _offers(rows, k, n_prio, params, hx, hy, depots, chargers, carry_dist, best_pose, pose_charger_dist, block_z,
-            block_xy, status, block_state, pos, battery, depot_load, max_speed, max_accel, capacity, payload_limit,
+            block_xy, status, block_state, pos, battery, depot_load, depot_stock, max_speed, max_accel, capacity, payload_limit,
             drive_efficiency, empty_mass, block_mass, lift_energy, offers, offer_depot, offer_eta, offer_valid,
             offer_contention):
     """Clear the slots of every robot of the sites at ``rows`` and fill those of their deciding
     robots. The slots take the first ``k`` of the open blocks of any site at ``rows`` that has a
     deciding robot (in block order), stably sorted by key: -inf for a robot's ``n_prio`` first open
     blocks it can lift, its estimate for its other ones, inf for the rest; a robot gets as many
-    filled slots as it has open blocks it can lift, at most ``k``."""
+    filled slots as it has open blocks it can lift that a depot has in stock, at most ``k``."""
     n_robots, n_blocks = status.shape[1], block_state.shape[1]
     offered = np.zeros(n_blocks, dtype=np.bool_)
     for b in rows:
@@ -129,8 +132,9 @@ def _offers(rows, k, n_prio, params, hx, hy, depots, chargers, carry_dist, best_
             n_open = 0
             for i in range(n_tasks):
                 t = tasks[i]
-                eta[i], depot[i] = estimate(params, b, r, t, dist, depot_load, carry_dist, block_z, max_speed, max_accel)
-                if block_state[b, t] == _OPEN and block_mass[b, t] <= payload_limit[b, r]:
+                eta[i], depot[i] = estimate(params, b, r, t, dist, depot_load, depot_stock, carry_dist, block_z,
+                                            max_speed, max_accel)
+                if block_state[b, t] == _OPEN and block_mass[b, t] <= payload_limit[b, r] and eta[i] < np.inf:
                     key[i] = -np.inf if n_open < n_prio else eta[i]
                     n_open += 1
                 else:
@@ -172,14 +176,14 @@ def compute_offers(store: SiteStore, rows: Sequence[int] | np.ndarray) -> None:
     n_prio = {"priority": k, "eta": 0, "mixed": (k + 1) // 2}[cfg.decision.offer]
     _offers(np.asarray(rows, dtype=np.int64), k, n_prio, offer_params(store), *lay.keepout, lay.depots, lay.chargers,
             lay.carry_dist, lay.best_pose, lay.pose_charger_dist, sc.block_z, lay.block_xy, store.status,
-            store.block_state, store.pos, store.battery, store.depot_load, store.max_speed, store.max_accel,
+            store.block_state, store.pos, store.battery, store.depot_load, store.depot_stock, store.max_speed, store.max_accel,
             store.battery_capacity, store.payload_limit, store.drive_efficiency, store.empty_mass, store.block_mass,
             store.lift_energy, store.offers, store.offer_depot, store.offer_eta, store.offer_valid,
             store.offer_contention)
 
 
 @njit
-def _estimates(params, sites, robots, tasks, hx, hy, depots, depot_load, carry_dist, best_pose, pose_charger_dist,
+def _estimates(params, sites, robots, tasks, hx, hy, depots, depot_load, depot_stock, carry_dist, best_pose, pose_charger_dist,
                block_z, start, max_speed, max_accel, capacity, drive_efficiency, empty_mass, block_mass, lift_energy):
     eta = np.empty((len(sites), len(tasks)))
     depot = np.empty((len(sites), len(tasks)), dtype=np.int64)
@@ -188,7 +192,7 @@ def _estimates(params, sites, robots, tasks, hx, hy, depots, depot_load, carry_d
         b, r = sites[i], robots[i]
         dist = _path_lengths(start[i : i + 1], depots, hx, hy)[0]
         for j in range(len(tasks)):
-            eta[i, j], depot[i, j] = estimate(params, b, r, tasks[j], dist, depot_load, carry_dist, block_z,
+            eta[i, j], depot[i, j] = estimate(params, b, r, tasks[j], dist, depot_load, depot_stock, carry_dist, block_z,
                                               max_speed, max_accel)
             need[i, j] = energy_need(params, b, r, tasks[j], depot[i, j], eta[i, j], dist, carry_dist, best_pose,
                                      pose_charger_dist, max_speed, empty_mass, drive_efficiency, block_mass,
@@ -197,7 +201,7 @@ def _estimates(params, sites, robots, tasks, hx, hy, depots, depot_load, carry_d
 
 
 # the store fields task_estimates reads (a planner's snapshot of one site copies these)
-ESTIMATE_INPUTS = ("pos", "depot_load", "max_speed", "max_accel", "battery_capacity", "drive_efficiency", "empty_mass",
+ESTIMATE_INPUTS = ("pos", "depot_load", "depot_stock", "max_speed", "max_accel", "battery_capacity", "drive_efficiency", "empty_mass",
                    "block_mass", "lift_energy")
 
 
@@ -214,6 +218,6 @@ def task_estimates(store: SiteStore, sites: np.ndarray, robots: np.ndarray, task
     sites, robots = as_int(sites), as_int(robots)
     start = store.pos[sites, robots] if start is None else np.asarray(start, dtype=float).reshape(len(sites), 2)
     return _estimates(offer_params(store), sites, robots, as_int(tasks), *lay.keepout, lay.depots,
-                      store.depot_load, lay.carry_dist, lay.best_pose, lay.pose_charger_dist, sc.block_z, start,
+                      store.depot_load, store.depot_stock, lay.carry_dist, lay.best_pose, lay.pose_charger_dist, sc.block_z, start,
                       store.max_speed, store.max_accel, store.battery_capacity, store.drive_efficiency,
                       store.empty_mass, store.block_mass, store.lift_energy)

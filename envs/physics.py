@@ -39,6 +39,8 @@ class SiteCallbacks(Protocol):
 
     def process_faults(self) -> None: ...
 
+    def process_deliveries(self) -> None: ...
+
     def broadcast(self, progress: np.ndarray) -> None: ...
 
     def process_timers(self) -> None: ...
@@ -64,7 +66,7 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
     params = np.array([cfg.physics.dt, energy.idle_power, cfg.site.charge_power, energy.rolling_coeff, energy.gravity,
                        cfg.robot.reach], dtype=float)
     args = (counts, index, store.status, store.clock, times, store.placed, sc.n_blocks, store.time_limit,
-            store.timer_end, store.next_fault, store.next_broadcast, params, stepped, flags, store.has_more,
+            store.timer_end, store.next_fault, store.next_delivery, store.next_broadcast, params, stepped, flags, store.has_more,
             store.waypoint, store.pos, store.vel, store.waypoint_rest, store.sidestep_until, store.side_sign,
             store.max_speed, store.max_accel, cmd, np.zeros((2, *shape)), store.mass, store.energy, store.battery,
             store.phase_time, store.battery_capacity, store.drive_efficiency, store.goal, store.goal_radius,
@@ -88,12 +90,14 @@ def advance(store: SiteStore, sites: Sequence[SiteCallbacks] | Mapping[int, Site
             for b, r in _pairs(stuck):
                 sites[b].reroute(r)
             stage = k.DUE
-        else:  # each site: its faults, then its broadcasts (of the progress after them), then its timers
+        else:  # each site: its faults, deliveries, then broadcasts (of the progress after them), then timers
             which = due.nonzero()[0]
             codes = list(zip(which.tolist(), due[which].tolist()))
             for b, code in codes:
                 if code & k.DUE_FAULT:
                     sites[b].process_faults()
+                if code & k.DUE_DELIVERY:
+                    sites[b].process_deliveries()
             heard = [b for b, code in codes if code & k.DUE_BROADCAST]
             if heard:
                 for b, progress in zip(heard, global_vectors(store, heard)):

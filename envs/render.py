@@ -3,8 +3,9 @@
 Blocks are coloured by the type of their column's top block and shaded by the column's height
 (darker = higher); robots are coloured by status, heavy carriers (robots that can carry the site's
 heaviest block, when the fleet has two classes) drawn with a thick ring, and show the block they
-carry in its type's colour; depots carry a mark per stocked type. Below the site: a progress bar
-of the structure and a legend of the block types, the robot classes and the status colours.
+carry in its type's colour; depots carry a mark per stocked type and, with deliveries, the blocks
+in stock. Below the site: a progress bar of the structure and a legend of the block types, the
+robot classes and the status colours.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from .core import EnvCore, Transition
+from .deliveries import UNLIMITED
 from .site import BlockState, Site, Status
 
 _STATUS_COLOURS = {
@@ -79,6 +81,8 @@ def render_site(site: Site, size: int = 480) -> np.ndarray:
             stocked = sorted(set(st.block_type[site.layout.supply[d]].tolist()))
             for i, t in enumerate(stocked):
                 draw.rectangle([px(xy + (-0.45 + 0.3 * i, -0.55)), px(xy + (-0.25 + 0.3 * i, -0.75))], fill=_type_colour(t))
+        if st.depot_stock[d] < UNLIMITED:
+            draw.text(px(xy + (-0.45, 0.4)), str(int(st.depot_stock[d])), fill=(255, 255, 255))
     for xy in site.layout.chargers:
         draw.rectangle([px(xy + (-0.5, 0.5)), px(xy + (0.5, -0.5))], fill=(250, 230, 90), outline=(120, 100, 0))
     r = site.cfg.robot.radius

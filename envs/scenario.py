@@ -12,6 +12,7 @@ import numpy as np
 
 from .codes import ActionLayout
 from .config import ConfigError, SiteConfig
+from .deliveries import DeliverySchedule, draw_schedule
 from .layout import SiteLayout, block_types, build_layout
 from .state import GLOBAL_HEAD, Dims
 from .structure import Structure
@@ -51,6 +52,7 @@ class Scenario:
             columns=len(columns), depots=cfg.site.n_depots, chargers=cfg.site.n_chargers,
             poses=len(self.layout.poses), bins=bins, broadcast=GLOBAL_HEAD + bins,
         )
+        self.deliveries: DeliverySchedule = draw_schedule(cfg.deliveries, self.layout.carry_dist)
         self.parameters = self._default_parameters()
         limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
         self.parameters["time_limit"] = np.array(float(limit))
@@ -97,7 +99,9 @@ class Scenario:
         among the robots that can carry them, at the fastest one's speed (a heavy class of blocks
         waits for its few carriers); (2) depot throughput: all picks spread evenly over the depots,
         or the picks only one depot stocks, whichever is larger, served on all of a depot's slots in
-        parallel; (3) the tallest column, built in sequence.
+        parallel; (3) the tallest column, built in sequence; (4) with deliveries, the last delivery
+        and the quickest pick, carry and placing of one block after it (every delivered block is
+        needed).
         """
         cfg, lay, par = self.cfg, self.layout, self.parameters
         handling = cfg.task.pick_time + cfg.task.place_time + self.block_z * cfg.task.lift_time_per_layer
@@ -112,4 +116,5 @@ class Scenario:
         picks = max(self.n_blocks / cfg.site.n_depots, float(only_here.sum(axis=1).max()))
         depot = picks * cfg.task.pick_time / cfg.site.depot_capacity
         chain = np.bincount(self.block_column, weights=per_block).max()
-        return float(max(work, depot, chain))
+        last = self.deliveries.last + per_block.min() if len(self.deliveries.times) else 0.0
+        return float(max(work, depot, chain, last))

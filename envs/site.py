@@ -101,8 +101,8 @@ class Site:
     is the store's ``scenario``. Outside arrays a site keeps only what the event logic needs as
     Python objects: the pymunk world (``space``, ``bodies``, ``markers``, ``robot_bodies``), each
     robot's remaining waypoints (``paths``), the depot and charger queues, the fault schedule and
-    its cursor, the random streams of the episode (``rng_init``, ``rng_fault``, ``rng_comm``,
-    ``rng_noise``), and the current step's event counters (``events``: name -> (n,) array).
+    its cursor, the delivery cursor, the random streams of the episode (``rng_init``,
+    ``rng_fault``, ``rng_comm``, ``rng_noise``), and the current step's event counters (``events``: name -> (n,) array).
     """
 
     def __init__(self, cfg: SiteConfig, structure: Structure | None = None, store: SiteStore | None = None, row: int = 0) -> None:
@@ -158,6 +158,9 @@ class Site:
         self._fault_events = self.faults.events()
         self._fault_i = 0
         self._sync_next_fault()
+        st.depot_stock[:] = self.scenario.deliveries.initial
+        self._delivery_i = 0
+        self._sync_next_delivery()
         self.broadcast(global_vectors(self.store, [self.row])[0])
         self.events = self._zero_events()
         compute_offers(self.store, [self.row])
@@ -234,7 +237,10 @@ class Site:
 
     def apply_actions(self, actions: np.ndarray, robots: list[int]) -> None:
         """The claims and recharges among ``actions`` (already legal) of the deciding ``robots``,
-        in robot order (:func:`step_sites` applies the waits)."""
+        in robot order (:func:`step_sites` applies the waits). A task claimed twice goes to the
+        first claimant by ``decision.tie_break`` whose depot still has a free block (an earlier
+        claim of the epoch may have taken the last one); the others lose the claim (a conflict)
+        and decide again."""
         claims: dict[int, list[int]] = {}
         for r in robots:
             a = int(actions[r])
@@ -245,11 +251,15 @@ class Site:
         for task, claimants in claims.items():
             if self.cfg.decision.tie_break == "eta":
                 claimants.sort(key=lambda r: (self.state.offer_eta[r, actions[r]], r))
-            winner, losers = claimants[0], claimants[1:]
-            for r in losers:
-                self.events[Event.CONFLICTS][r] += 1
-                self.state.conflicts[...] += 1
-            self._claim(winner, task, int(self.state.offer_depot[winner, actions[winner]]))
+            depot = {r: int(self.state.offer_depot[r, actions[r]]) for r in claimants}
+            stocked = [r for r in claimants if self.state.depot_stock[depot[r]] > self.state.depot_load[depot[r]]]
+            winner = stocked[0] if stocked else -1
+            for r in claimants:
+                if r != winner:
+                    self.events[Event.CONFLICTS][r] += 1
+                    self.state.conflicts[...] += 1
+            if winner >= 0:
+                self._claim(winner, task, depot[winner])
 
     def _claim(self, r: int, task: int, depot: int) -> None:
         lay = self.layout
@@ -395,6 +405,7 @@ class Site:
         d = int(self.state.depot[r])
         self.depot_queue[d].remove(r)
         self.state.depot_load[d] -= 1
+        self.state.depot_stock[d] -= 1
         self.state.depot[r] = -1
         self.state.block_state[self.state.task[r]] = BlockState.CARRIED
         self._drive(r, Status.TO_SITE, self.layout.poses[self.state.pose[r]], 2 * self.cfg.physics.arrive_radius)
@@ -504,6 +515,18 @@ class Site:
             else:
                 self._take_down(r, Status.DEAD if kind == "die" else Status.FAILED)
         self._sync_next_fault()
+
+    def process_deliveries(self) -> None:
+        """Add the deliveries that are due now to their depots' stock."""
+        sched = self.scenario.deliveries
+        while self._delivery_i < len(sched.times) and sched.times[self._delivery_i] <= self.time + _EPS:
+            self.state.depot_stock[sched.depots[self._delivery_i]] += sched.counts[self._delivery_i]
+            self._delivery_i += 1
+        self._sync_next_delivery()
+
+    def _sync_next_delivery(self) -> None:
+        times, i = self.scenario.deliveries.times, self._delivery_i
+        self.state.next_delivery[...] = times[i] if i < len(times) else np.inf
 
     def _sync_next_fault(self) -> None:
         events, i = self._fault_events, self._fault_i

@@ -120,6 +120,7 @@ class SiteState:
     # ---------------------------------------------------------------- per site
     column_top: Float = _spec(("columns",), "m", "height of each column's top placed block (0 none)")
     depot_load: Int = _spec(("depots",), "robots", "robots assigned to each depot")
+    depot_stock: Int = _spec(("depots",), "blocks", "blocks in stock at each depot, those assigned robots will pick included")
     charger_load: Int = _spec(("chargers",), "robots", "robots assigned to each charger")
     pose_users: Int = _spec(("poses",), "robots", "robots that reserved each placing pose")
     bin_placed: Float = _spec(("bins",), "blocks", "placed blocks per layer bin")
@@ -128,6 +129,7 @@ class SiteState:
     placed: Int = _spec((), "blocks", "blocks placed")
     next_broadcast: Float = _spec((), "s", "time of the next global progress broadcast")
     next_fault: Float = _spec((), "s", "time of the next fault event; inf none", fill=math.inf)
+    next_delivery: Float = _spec((), "s", "time of the next material delivery; inf none", fill=math.inf)
     stab_num: Float = _spec((), "bonds", "lateral bonds of placed blocks whose neighbour is placed, counted twice")
     stab_den: Float = _spec((), "bonds", "lateral bonds of placed blocks")
     conflicts: Int = _spec((), "count", "claims lost to another robot this episode")

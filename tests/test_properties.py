@@ -34,11 +34,13 @@ faults = st.fixed_dictionaries(
 )
 
 
-# scenario features of issue 10: typed depot stock, and a heavy block type with one heavy carrier
+# scenario features of issue 10: typed depot stock, a heavy block type with one heavy carrier, deliveries
 features = st.sampled_from([
     {},
     {"site": {"depot_supply": "typed"}, "blocks": {"n_types": 2}},
     {"blocks": {"n_types": 2, "assignment": "stripes", "heavy_mass": 10.0}, "fleet": {"n_heavy": 1}},
+    {"deliveries": {"initial": 0.3, "batch": 2, "interval": 8.0}},
+    {"site": {"depot_supply": "typed"}, "blocks": {"n_types": 2}, "deliveries": {"initial": 0.0, "batch": 1, "interval": 5.0}},
 ])
 
 
@@ -94,5 +96,6 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots, feature
         assert (site.state.block_mass[site.state.task[held]] <= site.state.payload_limit[held]).all(), "a block too heavy for its robot"
         fetching = held & (site.state.depot >= 0)
         assert site.layout.supply[site.state.depot[fetching], site.state.task[fetching]].all(), "fetched where not stocked"
+        assert (site.state.depot_stock >= site.state.depot_load).all(), "more robots sent to a depot than it has blocks"
         placed_before, energy_before = placed, energy
     assert site.terminated or site.truncated
