@@ -2,6 +2,7 @@
 
     arl evaluate algo=ptq env=site10x100 failures=downtime20 eval.episodes=20 eval.seed=0 output=DIR
     arl benchmark env=site10x100 'algos=[ptq,planner,auction,greedy,random]'
+    arl benchmark suite=allocation 'algos=[ptq,planner,greedy]'
     arl render algo=planner env=site10x100 output=episode.gif
     arl evaluate -m eval.seed=0,1,2
     arl train algo=iql env=site10x100 reward=hierarchical seed=0 [resume=RUN_DIR]
@@ -42,11 +43,12 @@ from .envs.structure import StructureError
 from .evaluation import EvalConfig, evaluate, write_results
 from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, make_policy
+from .suite import Suite, load_suite, write_suite
 from .train import Interrupted, Trainer, TrainConfig, TrainingError, last_checkpoint
 from .transforms import reward_transform
 
 COMMANDS = ("train", "evaluate", "benchmark", "render")
-GROUPS = ("env", "algo", "failures", "structure", "reward")
+GROUPS = ("env", "algo", "failures", "structure", "reward", "suite")
 
 
 @dataclass
@@ -90,6 +92,7 @@ class Job:
     resume: Path | None = None
     train: TrainConfig | None = None
     reward_terms: dict[str, Any] | None = None
+    suite: Suite | None = None
 
 
 def _group_options(group: str) -> list[str]:
@@ -126,15 +129,36 @@ def _site_config(cfg: DictConfig) -> SiteConfig:
     return site
 
 
+def _suite(command: str, cfg: DictConfig) -> Suite | None:
+    """The ``suite=`` of a benchmark, its scenarios given the command line's observation settings
+    and (unless ``failures=none``) its faults."""
+    if cfg.get("suite") is None:
+        return None
+    if command != "benchmark":
+        raise UsageError(f"suite: only arl benchmark runs a suite (got arl {command})")
+    if cfg.get("structure") is not None or cfg.structure_file is not None:
+        raise UsageError("structure: a suite's scenarios name their own structures (drop structure= or suite=)")
+    faults = None
+    if cfg.failures.name != "none":
+        faults = OmegaConf.to_container(cfg.failures, resolve=True)
+        faults.pop("name")
+    try:
+        return load_suite(OmegaConf.to_container(cfg.suite, resolve=True), OmegaConf.to_container(cfg.env.obs, resolve=True), faults)
+    except (ConfigError, StructureError) as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _default_output(command: str, cfg: DictConfig) -> Path:
     what = "-".join(cfg.algos) if command == "benchmark" else cfg.algo.name
-    tail = f"{cfg.env.name}-{cfg.failures.name}-{what}-seed{cfg.eval.seed}"
+    where = f"suite-{cfg.suite.name}" if cfg.get("suite") is not None else cfg.env.name
+    tail = f"{where}-{cfg.failures.name}-{what}-seed{cfg.eval.seed}"
     return Path("outputs") / command / (f"{tail}.gif" if command == "render" else tail)
 
 
 def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
     """Validate a composed config for ``command``; raise :class:`UsageError` on the first problem."""
     site = _site_config(cfg)
+    suite = _suite(command, cfg)
     with open_dict(cfg):  # the recorded config names the structure used (a group choice, file or generator spec)
         cfg.env.structure = site.structure
     if command == "benchmark":
@@ -162,7 +186,11 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
             raise UsageError(f"checkpoint: required for the learned algorithm {learned[0]!r} (a .pt file from arl train)")
         if len(learned) > 1:
             raise UsageError(f"algos: one checkpoint can serve only one learned algorithm, got {', '.join(learned)}")
-        make_policy(learned[0], dict(algos)[learned[0]], checkpoint, site)
+        for where, scenario in [("", site)] if suite is None else [(f"suite scenario {s.name}: ", s.site) for s in suite.scenarios]:
+            try:
+                make_policy(learned[0], dict(algos)[learned[0]], checkpoint, scenario)
+            except ConfigError as exc:
+                raise UsageError(f"{where}{exc}") from None
     ev = build(EvalConfig, OmegaConf.to_container(cfg.eval, resolve=True), "eval")
     if command == "train":
         return _train_job(cfg, site, algos[0], job_num)
@@ -176,7 +204,7 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
             raise UsageError(f"output: {output} exists (pass overwrite=true to replace it)")
         if command != "render" and output.is_dir() and any(output.iterdir()):
             raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true to write into it)")
-    return Job(command, site, algos, ev.episodes, ev.seed, ev.progress, output, cfg.overwrite, cfg, checkpoint)
+    return Job(command, site, algos, ev.episodes, ev.seed, ev.progress, output, cfg.overwrite, cfg, checkpoint, suite=suite)
 
 
 def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]], job_num: int | None) -> Job:
@@ -280,19 +308,39 @@ def run_job(job: Job) -> None:
         frames = write_episode_gif(core, lambda tr: policy.act(decision_context(core.site, tr)), job.output, seed=job.seed)
         print(f"wrote {job.output} ({frames} frames, {name} on {job.site.name})")
         return
-    evaluations = [
-        evaluate(job.site, name, lambda n=name, p=params: make_policy(n, p, job.checkpoint, job.site), job.episodes, job.seed, job.progress)
-        for name, params in job.algos
-    ]
     job.output.mkdir(parents=True, exist_ok=True)
     (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
-    result = write_results(job.output, evaluations, job.site.name)
-    if job.command == "benchmark":
-
-        bar_chart(result["summaries"], job.output / "benchmark.png", title=f"{job.site.name}, failures={job.config.failures.name}")
+    if job.suite is not None:
+        run_suite(job, job.suite)
+        return
+    result = _evaluate_all(job, job.site, job.output)
     print(result["table"])
     written = "metrics.json, episodes.csv, table.md, config.yaml" + (", benchmark.png" if job.command == "benchmark" else "")
     print(f"\nwrote {written} to {job.output}")
+
+
+def _evaluate_all(job: Job, site: SiteConfig, out: Path) -> dict:
+    """Every method of the job on ``site``, on the job's seeds; results (and a benchmark's chart)
+    written to ``out``."""
+    evaluations = [
+        evaluate(site, name, lambda n=name, p=params: make_policy(n, p, job.checkpoint, site), job.episodes, job.seed, job.progress)
+        for name, params in job.algos
+    ]
+    result = write_results(out, evaluations, site.name)
+    if job.command == "benchmark":
+        bar_chart(result["summaries"], out / "benchmark.png", title=f"{site.name}, failures={job.config.failures.name}")
+    return {**result, "evaluations": evaluations}
+
+
+def run_suite(job: Job, suite: Suite) -> None:
+    """Benchmark every method on every scenario of ``suite`` (results in ``output/SCENARIO/``),
+    then the aggregate and the leverage table (``suite.json``, ``suite.md``)."""
+    results = {}
+    for scenario in suite.scenarios:
+        results[scenario.name] = _evaluate_all(job, scenario.site, job.output / scenario.name)["evaluations"]
+        print(f"{scenario.name}: done")
+    print(write_suite(job.output, suite, results))
+    print(f"\nwrote suite.json, suite.md, config.yaml and one folder per scenario to {job.output}")
 
 
 # ---------------------------------------------------------------------- entry

@@ -5,6 +5,7 @@ defaults:
   - algo: ptq
   - failures: none
   - structure: null
+  - suite: null  # arl benchmark suite=NAME (configs/suite/): every method on every scenario of the suite
   - reward: hierarchical  # used by training (reward transforms); evaluation reports TCT/EC/SR
   - _self_
   - override hydra/job_logging: disabled

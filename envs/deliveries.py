@@ -6,7 +6,8 @@ structure is delivered exactly once. A depot starts with ``initial`` of its shar
 and receives the rest in batches of ``batch`` blocks; the gaps between its deliveries are drawn
 uniformly in [0.5, 1.5] x ``interval`` from the config's seed. The schedule belongs to the
 scenario (every episode sees the same one), so the completion lower bound can account for it.
-A stocked block can be fetched at any depot that stocks it while that depot has blocks left.
+A stocked block can be fetched at any depot that stocks it while that depot has blocks left. A
+block dropped by a robot that goes down is brought back to its depot's stock (its task reopens).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ UNLIMITED = np.iinfo(np.int32).max  # a depot's stock without deliveries: never 
 class DeliverySchedule:
     """Initial stock per depot and every delivery, in time order."""
 
+    home: np.ndarray  # (n_blocks,) the depot each block is counted against (a dropped block goes back there)
     initial: np.ndarray  # (n_depots,) blocks in stock at the start (UNLIMITED without deliveries)
     times: np.ndarray  # (M,) arrival times (s), ascending
     depots: np.ndarray  # (M,) depot of each delivery
@@ -39,11 +41,12 @@ def draw_schedule(cfg: DeliveryConfig, carry_dist: np.ndarray) -> DeliverySchedu
     """The schedule of a site whose depots stock blocks with the carry lengths ``carry_dist``
     ((n_depots, n_blocks), inf where a depot does not stock a block)."""
     n_dep = carry_dist.shape[0]
+    home = carry_dist.argmin(axis=0)
     none = np.zeros(0)
     if cfg.initial >= 1.0:
-        return DeliverySchedule(np.full(n_dep, UNLIMITED, dtype=np.int64), none, none.astype(np.int64),
+        return DeliverySchedule(home, np.full(n_dep, UNLIMITED, dtype=np.int64), none, none.astype(np.int64),
                                 none.astype(np.int64))
-    share = np.bincount(carry_dist.argmin(axis=0), minlength=n_dep)
+    share = np.bincount(home, minlength=n_dep)
     initial = np.floor(cfg.initial * share).astype(np.int64)
     rng = np.random.default_rng(cfg.seed)
     times, depots, counts = [], [], []
@@ -56,5 +59,5 @@ def draw_schedule(cfg: DeliveryConfig, carry_dist: np.ndarray) -> DeliverySchedu
             counts.append(min(cfg.batch, left))
             left -= cfg.batch
     order = np.argsort(times, kind="stable")
-    return DeliverySchedule(initial, np.asarray(times, dtype=float)[order],
+    return DeliverySchedule(home, initial, np.asarray(times, dtype=float)[order],
                             np.asarray(depots, dtype=np.int64)[order], np.asarray(counts, dtype=np.int64)[order])

@@ -456,11 +456,13 @@ class Site:
         self.state.mass[r] = self.state.empty_mass[r]
 
     def _release_task(self, r: int) -> bool:
-        """Give a robot's task back: the block (dropped or never fetched) is open again; return
-        whether it held one."""
+        """Give a robot's task back: the block (dropped or never fetched) is open again, and a
+        dropped one is back in its depot's stock; return whether it held one."""
         t = int(self.state.task[r])
         if t < 0:
             return False
+        if self.state.carry[r]:
+            self.state.depot_stock[self.scenario.deliveries.home[t]] += 1
         self.state.block_state[t] = BlockState.OPEN
         self.state.block_owner[t] = -1
         self.state.pose_users[self.state.pose[r]] -= 1

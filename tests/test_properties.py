@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from arl.envs.config import load_scenario
+from arl.envs.deliveries import UNLIMITED
 from arl.envs.site import DOWN, BlockState, Site, Status
 from arl.envs.structure import structure_from_dict
 
@@ -97,5 +98,9 @@ def test_invariants_hold_at_every_step(structure, fault, seed, n_robots, feature
         fetching = held & (site.state.depot >= 0)
         assert site.layout.supply[site.state.depot[fetching], site.state.task[fetching]].all(), "fetched where not stocked"
         assert (site.state.depot_stock >= site.state.depot_load).all(), "more robots sent to a depot than it has blocks"
+        sched = site.scenario.deliveries
+        if (sched.initial < UNLIMITED).all():  # every block taken from a depot is on a robot or placed
+            arrived = sched.initial.sum() + sched.counts[sched.times <= site.time + 1e-9].sum()
+            assert arrived - site.state.depot_stock.sum() == counts["placed"] + counts["in_transit"], "blocks lost or made"
         placed_before, energy_before = placed, energy
     assert site.terminated or site.truncated

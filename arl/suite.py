@@ -1,0 +1,183 @@
+"""Scenario suites: named scenarios that ``arl benchmark suite=NAME`` runs every method on, with
+the same episode seeds, and the aggregate over them.
+
+A suite is ``configs/suite/NAME.yaml`` (a Hydra group: ``suite=NAME``; :func:`load_suite` also reads
+any YAML path): a ``name``, a ``doc`` and
+``scenarios``, a mapping from each scenario's name to ``env`` (a shipped scenario it builds on),
+``doc`` (what it tests) and any :class:`~arl.envs.config.SiteConfig` fields to change (nested as
+in ``configs/env/``; ``structure`` may be a shipped name, a file or a ``gen:`` spec). A scenario
+may not set ``obs``: observations belong to the agent, so the command line's ``env.obs`` applies
+to every scenario (a learned agent is evaluated with the layout it was trained on).
+
+Scenarios of different sizes aggregate through the **normalized TCT**: censored TCT over the
+scenario's completion-time lower bound. The aggregate of a method is the mean over scenarios of
+its mean over episodes (every scenario weighs the same), with a stratified bootstrap 95% CI:
+episodes are resampled within each scenario, with the same draws for every method, since all
+methods play the same episodes. A scenario's **leverage** says how much allocation matters on it:
+(PTQ - best classical) / PTQ and (best classical - lower bound) / lower bound, on censored TCT.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import yaml
+
+from .configs import CONFIG_ROOT
+from .envs.config import ConfigError, SiteConfig, load_scenario
+from .evaluation import Evaluation
+from .stats import censored_tct
+
+SUITE_DIR = CONFIG_ROOT / "suite"
+CLASSICAL = ("planner", "lookahead", "cbba", "auction", "greedy")  # the best classical method is the best of these
+N_BOOT = 10_000  # bootstrap resamples of the aggregate's CI
+
+
+@dataclass(frozen=True)
+class SuiteScenario:
+    name: str
+    doc: str
+    site: SiteConfig
+
+
+@dataclass(frozen=True)
+class Suite:
+    name: str
+    doc: str
+    scenarios: tuple[SuiteScenario, ...]
+
+
+def suite_names() -> list[str]:
+    """Names of the suites shipped in ``configs/suite/``."""
+    return sorted(p.stem for p in SUITE_DIR.glob("*.yaml"))
+
+
+def _suite_path(name_or_path: str | Path) -> Path:
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        path = SUITE_DIR / f"{name_or_path}.yaml"
+        if not path.exists():
+            raise ConfigError(f"suite: {str(name_or_path)!r} unknown (allowed: {', '.join(suite_names())}, or a .yaml path)")
+    if not path.exists():
+        raise ConfigError(f"suite: file {path} not found")
+    return path
+
+
+def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | None = None,
+               faults: Mapping[str, Any] | None = None) -> Suite:
+    """The validated suite from a shipped name, a YAML path or the YAML's mapping (as Hydra
+    composes the ``suite`` group); ``obs`` (every scenario's observation settings) and ``faults``
+    (replacing every scenario's own faults) come from the command line."""
+    if isinstance(suite, Mapping):
+        data, label = suite, str(suite.get("name", "?"))
+    else:
+        path = _suite_path(suite)
+        data, label = yaml.safe_load(path.read_text()), path.stem
+    if not isinstance(data, Mapping) or not isinstance(data.get("scenarios"), Mapping) or not data["scenarios"]:
+        raise ConfigError(f"suite {label}: must hold a mapping with a non-empty 'scenarios' mapping")
+    scenarios = []
+    for name, entry in data["scenarios"].items():
+        where = f"suite {label}: scenarios.{name}"
+        if not isinstance(entry, Mapping) or "env" not in entry:
+            raise ConfigError(f"{where}: must be a mapping with 'env' (a shipped scenario) and its changes")
+        fields = {k: v for k, v in entry.items() if k not in ("env", "doc")}
+        if "obs" in fields:
+            raise ConfigError(f"{where}.obs: not allowed (observations are the agent's: set env.obs on the command line)")
+        fields["name"] = str(name)
+        if obs is not None:
+            fields["obs"] = dict(obs)
+        if faults is not None:
+            fields["faults"] = dict(faults)
+        try:
+            site = load_scenario(entry["env"], **fields)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        scenarios.append(SuiteScenario(str(name), str(entry.get("doc", "")), site))
+    return Suite(str(data.get("name", label)), str(data.get("doc", "")), tuple(scenarios))
+
+
+def _normalized(evaluation: Evaluation) -> np.ndarray:
+    """(episodes,) censored TCT over the lower bound of each episode of one evaluation."""
+    rows = evaluation.rows
+    tct = censored_tct([r["tct"] for r in rows], [r["success"] for r in rows], [r["time_limit"] for r in rows])
+    return np.asarray(tct) / np.asarray([r["lower_bound"] for r in rows])
+
+
+def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT, seed: int = 0) -> list[dict]:
+    """Per method (in the order of the first scenario): mean normalized TCT over scenarios with
+    its stratified bootstrap 95% CI, mean EC (kJ) with the same CI, SR (%), and its normalized
+    TCT per scenario. Every scenario must hold the same methods."""
+    scenarios = list(results)
+    methods = [e.method for e in results[scenarios[0]]]
+    for s in scenarios:
+        if [e.method for e in results[s]] != methods:
+            raise ValueError(f"scenario {s!r}: methods {[e.method for e in results[s]]} differ from {methods}")
+    rng = np.random.default_rng(seed)
+    draws = {s: rng.integers(len(results[s][0].rows), size=(n_boot, len(results[s][0].rows))) for s in scenarios}
+    out = []
+    for i, method in enumerate(methods):
+        per = {"tct_norm": {s: _normalized(results[s][i]) for s in scenarios},
+               "ec": {s: np.asarray([r["energy"] for r in results[s][i].rows]) / 1000 for s in scenarios}}
+        row: dict = {"method": method, "scenarios": len(scenarios),
+                     "episodes": sum(len(results[s][i].rows) for s in scenarios)}
+        for key, values in per.items():
+            boot = np.mean([values[s][draws[s]].mean(axis=1) for s in scenarios], axis=0)
+            lo, hi = np.percentile(boot, [2.5, 97.5])
+            row.update({f"{key}_mean": float(np.mean([values[s].mean() for s in scenarios])),
+                        f"{key}_ci_lo": float(lo), f"{key}_ci_hi": float(hi)})
+        row["sr"] = float(np.mean([100 * np.mean([r["success"] for r in results[s][i].rows]) for s in scenarios]))
+        row["tct_norm_by_scenario"] = {s: float(per["tct_norm"][s].mean()) for s in scenarios}
+        out.append(row)
+    return out
+
+
+def leverage(summaries: Sequence[dict]) -> dict:
+    """How much allocation matters on one scenario, from its per-method summaries (censored TCT):
+    PTQ's, the best classical method's and the lower bound, and the two gaps; NaN where PTQ or
+    every classical method is missing."""
+    tct = {s["method"]: s["tct_censored_mean"] for s in summaries}
+    classical = [m for m in CLASSICAL if m in tct]
+    best = min(classical, key=tct.__getitem__) if classical else None
+    bound = summaries[0]["lower_bound"]
+    ptq, best_tct = tct.get("ptq", float("nan")), tct[best] if best else float("nan")
+    return {"ptq": ptq, "best_classical": best, "best_tct": best_tct, "lower_bound": bound,
+            "ptq_gap": (ptq - best_tct) / ptq, "bound_gap": (best_tct - bound) / bound}
+
+
+def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows: Sequence[dict]) -> str:
+    """Markdown: the leverage of every scenario, then the aggregate and each method's normalized
+    TCT per scenario."""
+    episodes = len(next(iter(results.values()))[0].rows)
+    lines = [f"Suite `{suite.name}`: {len(results)} scenarios, {episodes} episodes per method and scenario, same seeds.",
+             "Normalized TCT = censored TCT / the scenario's lower bound; the aggregate is the mean over scenarios, "
+             "[95% CI] by a stratified bootstrap over episodes.", "",
+             "| scenario | lower bound (s) | PTQ (s) | best classical (s) | (PTQ − best) / PTQ | (best − bound) / bound |",
+             "|---|---|---|---|---|---|"]
+    for name, evaluations in results.items():
+        lev = leverage([e.summary() for e in evaluations])
+        best = f"{lev['best_tct']:.1f} ({lev['best_classical']})" if lev["best_classical"] else "n/a"
+        lines.append(f"| {name} | {lev['lower_bound']:.1f} | {lev['ptq']:.1f} | {best} "
+                     f"| {100 * lev['ptq_gap']:.1f}% | {100 * lev['bound_gap']:.1f}% |")
+    names = list(results)
+    lines += ["", "| method | norm. TCT [95% CI] | EC (kJ) [95% CI] | SR (%) | " + " | ".join(names) + " |",
+              "|---" * (4 + len(names)) + "|"]
+    for r in rows:
+        per = " | ".join(f"{r['tct_norm_by_scenario'][s]:.3f}" for s in names)
+        lines.append(f"| {r['method']} | {r['tct_norm_mean']:.3f} [{r['tct_norm_ci_lo']:.3f}, {r['tct_norm_ci_hi']:.3f}] "
+                     f"| {r['ec_mean']:.1f} [{r['ec_ci_lo']:.1f}, {r['ec_ci_hi']:.1f}] | {r['sr']:.1f} | {per} |")
+    return "\n".join(lines)
+
+
+def write_suite(out: Path, suite: Suite, results: Mapping[str, Sequence[Evaluation]]) -> str:
+    """Write ``suite.json`` (aggregate rows and each scenario's leverage) and ``suite.md``; return
+    the markdown. The per-scenario tables are written by the caller into ``out/SCENARIO/``."""
+    rows = aggregate(results)
+    table = suite_table(suite, results, rows)
+    lev = {name: leverage([e.summary() for e in evaluations]) for name, evaluations in results.items()}
+    (out / "suite.json").write_text(json.dumps({"suite": suite.name, "aggregate": rows, "leverage": lev}, indent=2))
+    (out / "suite.md").write_text(table + "\n")
+    return table

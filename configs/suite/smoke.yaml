@@ -1,0 +1,14 @@
+# A tiny suite for tests and quick checks of `arl benchmark suite=...`: two small scenarios.
+name: smoke
+doc: site_small as shipped, and with typed supply, material deliveries and downtime
+scenarios:
+  small:
+    env: site_small
+    doc: the test scenario unchanged
+  small_dynamic:
+    env: site_small
+    doc: typed supply (2 types, one per depot), deliveries, 10% downtime
+    site: {depot_supply: typed}
+    blocks: {n_types: 2}
+    deliveries: {initial: 0.3, batch: 2, interval: 8.0}
+    faults: {downtime_fraction: 0.1}

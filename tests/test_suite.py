@@ -1,0 +1,98 @@
+"""Scenario suites (issue 10 §3): loading, the aggregate and its bootstrap CI, leverage, and the
+command line."""
+
+import csv
+import json
+
+import pytest
+
+from arl.cli import main
+from arl.envs.config import ConfigError
+from arl.evaluation import Evaluation
+from arl.suite import aggregate, leverage, load_suite, suite_names
+
+
+def _evaluation(method, tct, bound=100.0, limit=300.0, energy=50_000.0):
+    rows = [{"tct": t, "success": t < limit, "time_limit": limit, "lower_bound": bound, "energy": energy,
+             "method": method} for t in tct]
+    return Evaluation(method, rows)
+
+
+def test_shipped_suites_load_and_the_main_one_has_at_least_eight_scenarios():
+    assert {"smoke", "allocation"} <= set(suite_names())
+    suite = load_suite("allocation")
+    assert len(suite.scenarios) >= 8 and suite.scenarios[0].site.name == "paper"
+    assert len({s.name for s in suite.scenarios}) == len(suite.scenarios)
+    assert all(s.doc for s in suite.scenarios)
+
+
+def test_command_line_obs_and_faults_apply_to_every_scenario():
+    suite = load_suite("smoke", obs={"use_classes": True}, faults={"comm_dropout": 0.3})
+    assert all(s.site.obs.use_classes and s.site.faults.comm_dropout == 0.3 for s in suite.scenarios)
+    assert all(s.site.faults.downtime_fraction == 0.0 for s in suite.scenarios)  # replaced, not merged
+    assert load_suite("smoke").scenarios[1].site.faults.downtime_fraction == 0.1
+
+
+def test_bad_suites_get_one_line_naming_the_place(tmp_path):
+    with pytest.raises(ConfigError, match="suite: 'nope' unknown"):
+        load_suite("nope")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("scenarios:\n  a: {env: site_small, obs: {use_local: false}}\n")
+    with pytest.raises(ConfigError, match="scenarios.a.obs: not allowed"):
+        load_suite(bad)
+    bad.write_text("scenarios:\n  a: {env: site_small, n_robots: 0}\n")
+    with pytest.raises(ConfigError, match="scenarios.a: env.n_robots"):
+        load_suite(bad)
+    bad.write_text("scenarios: {}\n")
+    with pytest.raises(ConfigError, match="non-empty 'scenarios'"):
+        load_suite(bad)
+
+
+def test_aggregate_weighs_scenarios_equally_and_its_ci_covers_the_mean():
+    results = {
+        "a": [_evaluation("x", [110.0, 130.0]), _evaluation("y", [150.0, 150.0])],
+        "b": [_evaluation("x", [200.0] * 6, bound=50.0), _evaluation("y", [400.0] * 6, bound=50.0, limit=300.0)],
+    }
+    rows = {r["method"]: r for r in aggregate(results, n_boot=2000)}
+    assert rows["x"]["tct_norm_mean"] == pytest.approx((1.2 + 4.0) / 2)
+    assert rows["y"]["tct_norm_mean"] == pytest.approx((1.5 + 6.0) / 2)  # the failed episodes count at the limit
+    assert rows["y"]["sr"] == pytest.approx(50.0)
+    x = rows["x"]
+    assert x["tct_norm_ci_lo"] < x["tct_norm_mean"] < x["tct_norm_ci_hi"]
+    assert x["tct_norm_ci_lo"] >= (1.1 + 4.0) / 2 - 1e-9 and x["tct_norm_ci_hi"] <= (1.3 + 4.0) / 2 + 1e-9
+    assert rows["y"]["tct_norm_ci_lo"] == rows["y"]["tct_norm_ci_hi"]  # no spread, no interval
+    assert x["ec_mean"] == pytest.approx(50.0)
+    with pytest.raises(ValueError, match="differ"):
+        aggregate({"a": results["a"], "b": results["b"][:1]})
+
+
+def test_leverage_compares_ptq_with_the_best_classical_method():
+    summaries = [{"method": m, "tct_censored_mean": t, "lower_bound": 100.0}
+                 for m, t in (("ptq", 200.0), ("greedy", 160.0), ("planner", 150.0), ("random", 100.0))]
+    lev = leverage(summaries)
+    assert lev["best_classical"] == "planner"  # random is not a classical allocation method
+    assert lev["ptq_gap"] == pytest.approx(0.25) and lev["bound_gap"] == pytest.approx(0.5)
+
+
+def test_benchmark_suite_from_the_command_line(tmp_path, capsys):
+    out = tmp_path / "suite"
+    code = main(["benchmark", "suite=smoke", "algos=[ptq,greedy]", "eval.episodes=2", "eval.progress=false", f"output={out}"])
+    assert code == 0
+    data = json.loads((out / "suite.json").read_text())
+    assert [r["method"] for r in data["aggregate"]] == ["ptq", "greedy"]
+    assert set(data["leverage"]) == {"small", "small_dynamic"}
+    for name in ("small", "small_dynamic"):
+        metrics = json.loads((out / name / "metrics.json").read_text())
+        assert metrics["scenario"] == name and (out / name / "table.md").exists()
+    seeds = [[row["seed"] for row in csv.DictReader(open(out / n / "episodes.csv"))] for n in ("small", "small_dynamic")]
+    assert seeds[0] == seeds[1] and len(seeds[0]) == 4  # same episode seeds on every scenario
+    assert "(PTQ − best) / PTQ" in (out / "suite.md").read_text()
+
+
+def test_suite_with_a_structure_or_outside_benchmark_is_refused(capsys):
+    assert main(["benchmark", "suite=smoke", "structure=pyramid7"]) == 2
+    assert "structure:" in capsys.readouterr().err
+    assert main(["evaluate", "suite=smoke"]) == 2
+    assert "only arl benchmark" in capsys.readouterr().err
+    assert main(["benchmark", "suite=nope"]) == 2
+    assert "suite: 'nope' unknown" in capsys.readouterr().err
