@@ -143,9 +143,15 @@ def _suite(command: str, cfg: DictConfig) -> Suite | None:
         faults = OmegaConf.to_container(cfg.failures, resolve=True)
         faults.pop("name")
     try:
-        return load_suite(OmegaConf.to_container(cfg.suite, resolve=True), OmegaConf.to_container(cfg.env.obs, resolve=True), faults)
+        suite = load_suite(OmegaConf.to_container(cfg.suite, resolve=True), OmegaConf.to_container(cfg.env.obs, resolve=True), faults)
     except (ConfigError, StructureError) as exc:
         raise UsageError(str(exc)) from None
+    for scenario in suite.scenarios:
+        try:
+            Site(scenario.site)  # what only the layout can tell (an arm too short for the structure)
+        except (ConfigError, StructureError) as exc:
+            raise UsageError(f"suite {suite.name}: scenarios.{scenario.name}: {exc}") from None
+    return suite
 
 
 def _default_output(command: str, cfg: DictConfig) -> Path:

@@ -8,6 +8,7 @@ import pytest
 
 from arl.cli import main
 from arl.envs.config import ConfigError
+from arl.envs.site import Site
 from arl.evaluation import Evaluation
 from arl.suite import aggregate, leverage, load_suite, suite_names
 
@@ -24,6 +25,8 @@ def test_shipped_suites_load_and_the_main_one_has_at_least_eight_scenarios():
     assert len(suite.scenarios) >= 8 and suite.scenarios[0].site.name == "paper"
     assert len({s.name for s in suite.scenarios}) == len(suite.scenarios)
     assert all(s.doc for s in suite.scenarios)
+    for scenario in suite.scenarios:  # every layout can be built (e.g. the arm reaches every block)
+        Site(scenario.site)
 
 
 def test_command_line_obs_and_faults_apply_to_every_scenario():
@@ -96,3 +99,4 @@ def test_suite_with_a_structure_or_outside_benchmark_is_refused(capsys):
     assert "only arl benchmark" in capsys.readouterr().err
     assert main(["benchmark", "suite=nope"]) == 2
     assert "suite: 'nope' unknown" in capsys.readouterr().err
+

@@ -42,10 +42,11 @@ scenarios:
     site: {depot_supply: nearest}
   large:
     env: site10x100
-    doc: 20 robots build a 10x10x3 box (300 blocks) on a 32 m site with 6 depots and 6 chargers, nearest supply
+    doc: 20 robots build a 10x10x3 box (300 blocks) on a 32 m site with 6 depots and 6 chargers, nearest supply; a 2.8 m arm reaches the box's centre
     structure: gen:box/nx:10/ny:10/nz:3
     n_robots: 20
     site: {size: 32.0, n_depots: 6, n_chargers: 6, depot_supply: nearest}
+    robot: {reach: 2.8}
   faults:
     env: site10x100
     doc: the deliveries scenario with 20% downtime per robot and 10% of messages lost
