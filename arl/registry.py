@@ -9,6 +9,7 @@ from typing import Any, Mapping
 
 from .algos.base import Policy
 from .algos.baselines.auction import AuctionConfig, AuctionPolicy
+from .algos.baselines.cbba import CBBAConfig, CBBAPolicy
 from .algos.baselines.greedy import GreedyConfig, GreedyPolicy
 from .algos.baselines.planner import PlannerConfig, PlannerPolicy
 from .algos.baselines.ptq import PTQConfig, PTQPolicy
@@ -37,6 +38,7 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {
     "ptq": AlgorithmSpec(PTQPolicy, PTQConfig),
     "planner": AlgorithmSpec(PlannerPolicy, PlannerConfig, needs_state=True),
     "auction": AlgorithmSpec(AuctionPolicy, AuctionConfig),
+    "cbba": AlgorithmSpec(CBBAPolicy, CBBAConfig),
     "iql": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", False),), learner=IQL),
     "iql_shared": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", True),), learner=IQL),
     "vdn": AlgorithmSpec(LearnedPolicy, MixerConfig, learns=True, defaults=(("share_params", False), ("mixer", "vdn")), learner=Mixer),

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import arl.envs
-from arl.algos.base import DecisionContext, decision_context
+from arl.algos.base import DecisionContext, Estimates, decision_context
 from arl.envs.codes import ActionLayout, BlockState, Status
 from arl.envs.config import load_scenario
 from arl.envs.core import BatchCore, EnvCore
@@ -198,6 +198,13 @@ def test_every_baseline_runs_on_a_hand_built_context(name):
         a.flags.writeable = False
         return a
 
+    times = np.full((3, 5), 40.0)  # robot x block, the same from any start: the offers' times, 40 s elsewhere
+    times[0, [4, 2]], times[1, 2] = (10.0, 30.0), 20.0
+
+    def estimate(robots, tasks, start=None):  # a TaskEstimator's signature
+        eta = times[np.ix_(robots, tasks)]
+        return Estimates(eta, np.zeros(eta.shape, dtype=np.int64), np.zeros(eta.shape), np.zeros((*eta.shape, 2)))
+
     act = ActionLayout(2)
     mask = np.zeros((3, act.n), dtype=bool)
     mask[0, [0, 1, act.wait]] = True  # robot 0 may take block 4 or 2
@@ -210,7 +217,7 @@ def test_every_baseline_runs_on_a_hand_built_context(name):
         pos=ro(np.zeros((3, 2))), battery=ro([900.0, 900.0, 500.0]), battery_capacity=ro([1000.0] * 3),
         offers=ro([[4, 2], [2, -1], [-1, -1]]), offer_eta=ro([[10.0, 30.0], [20.0, 0.0], [0.0, 0.0]]),
         offer_valid=ro(mask[:, :2]), block_state=ro([BlockState.PLACED] * 2 + [BlockState.OPEN] * 3),
-        task_queue=ro([2, 3, 4]),
+        task_queue=ro([2, 3, 4]), estimate=estimate,
     )
     policy = make_policy(name)
     policy.reset(0)
@@ -218,5 +225,5 @@ def test_every_baseline_runs_on_a_hand_built_context(name):
     assert mask[np.arange(3), actions].all() and actions[2] == act.cont
     if name == "ptq":  # robot 0 comes first and takes the queue's head
         assert actions.tolist()[:2] == [1, act.wait]
-    if name in ("planner", "auction"):  # cheapest assignment: robot 0 -> block 4, robot 1 -> block 2
+    if name in ("planner", "auction", "cbba"):  # cheapest assignment: robot 0 -> block 4, robot 1 -> block 2
         assert actions.tolist()[:2] == [0, 0]
