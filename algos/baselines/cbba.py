@@ -241,6 +241,8 @@ class CBBAPolicy(Policy):
         return _Bidder(_Legs(ctx.estimate, r, tasks), pool, heads, float(ctx.battery[r]), self.cfg)
 
     def stats(self) -> dict[str, float]:
+        """Epochs that ran CBBA, consensus rounds per run, the share of runs that reached consensus,
+        and the wall time per run."""
         mean = lambda x: float(np.mean(x)) if x else 0.0  # noqa: E731
         return {"auctions": float(len(self.rounds)), "rounds": mean(self.rounds), "agreed": mean(self.agreed),
                 "solve_ms": 1000 * mean(self.solve_s)}
