@@ -21,7 +21,7 @@ from tensordict.nn import TensorDictModuleBase
 from torch import nn
 from torchrl.data import Composite
 
-from ..envs.core import BatchCore
+from ..envs.core import BatchCore, MixtureCore
 
 
 class TrainingError(RuntimeError):
@@ -39,9 +39,9 @@ class EnvDims:
     action_spec: Composite | None = None  # the env's unbatched full action spec (group "agents"); training only
 
     @classmethod
-    def of(cls, core: BatchCore, action_spec: Composite | None = None) -> "EnvDims":
+    def of(cls, core: BatchCore | MixtureCore, action_spec: Composite | None = None) -> "EnvDims":
         """The sizes of the env over ``core`` (its robots, observation, actions, global state)."""
-        return cls(core.cfg.n_robots, core.obs.size, core.store.scenario.actions.n, core.obs.state_size, action_spec)
+        return cls(core.n_robots, core.obs_size, core.n_actions, core.state_size, action_spec)
 
 
 class Learner(ABC):

@@ -44,7 +44,7 @@ from .evaluation import EvalConfig, evaluate, write_results
 from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, make_policy
 from .suite import Suite, load_suite, write_suite
-from .train import Interrupted, Trainer, TrainConfig, TrainingError, last_checkpoint
+from .train import Interrupted, Trainer, TrainConfig, TrainingError, last_checkpoint, read_checkpoint
 from .transforms import reward_transform
 
 COMMANDS = ("train", "evaluate", "benchmark", "render")
@@ -154,6 +154,20 @@ def _suite(command: str, cfg: DictConfig) -> Suite | None:
     return suite
 
 
+def _checkpoint_obs(checkpoint: Path, site: SiteConfig, cfg: DictConfig, command: str) -> tuple[SiteConfig, Suite | None]:
+    """The scenario (and suite) with the observation settings a learned agent's checkpoint was
+    trained with: an agent sees only the layout it knows, and no method but a learned one reads
+    observations."""
+    try:
+        obs = read_checkpoint(checkpoint)["meta"]["site"]["obs"]
+    except ConfigError as exc:
+        raise UsageError(str(exc)) from None
+    with open_dict(cfg):
+        for key, value in obs.items():
+            cfg.env.obs[key] = value
+    return load_scenario(site, obs=obs), _suite(command, cfg)
+
+
 def _default_output(command: str, cfg: DictConfig) -> Path:
     what = "-".join(cfg.algos) if command == "benchmark" else cfg.algo.name
     where = f"suite-{cfg.suite.name}" if cfg.get("suite") is not None else cfg.env.name
@@ -183,6 +197,8 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
         algos.append((name, params))
     learned = [name for name, _ in algos if ALGORITHMS[name].learns]
     checkpoint = Path(cfg.checkpoint) if cfg.checkpoint is not None else None
+    if learned and checkpoint is not None and command != "train":
+        site, suite = _checkpoint_obs(checkpoint, site, cfg, command)
     if command == "train":
         if not learned:
             learners = ", ".join(n for n, spec in ALGORITHMS.items() if spec.learns)
@@ -293,7 +309,8 @@ def run_train(job: Job) -> None:
         training_curves(job.output, job.output / "curves.png", title=f"{name} on {job.site.name}")
     print(
         f"{name} on {job.site.name}: {state.iteration} iterations, {state.frames} frames, {state.wall_s:.0f} s; "
-        f"best evaluation censored TCT {state.best_score:.1f} s; checkpoints in {job.output / 'checkpoints'}"
+        f"best evaluation {'normalized censored TCT' if job.train.scenarios else 'censored TCT'} {state.best_score:.3g}; "
+        f"checkpoints in {job.output / 'checkpoints'}"
     )
     if state.iteration < job.train.iterations:
         print(f"time budget of {job.train.time_budget:g} s spent at iteration {state.iteration} of {job.train.iterations}; "

@@ -45,6 +45,7 @@ from .algos.learner import EnvDims, Learner, TrainingError
 from .envs.codes import Event
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_REWARD, event_key, reward_term_key
+from .envs.scenarios import load_scenario_distribution
 from .envs.schema import param
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
@@ -112,6 +113,8 @@ class TrainConfig:
     seed: int = param(0, ge=0, le=2**31)  # seeds networks, exploration and training episodes
     threads: int = param(0, ge=0, le=1024)  # torch intra-op threads of the updates (0: torch's default)
     progress: bool = True  # progress bar
+    scenarios: str | None = None  # a scenario distribution (configs/scenario_distribution/): each training episode draws its scenario; None: the scenario itself
+    eval_scenarios: int = param(4, ge=1, le=10**4)  # with scenarios: evaluations play this many scenarios drawn from it with eval_seed; best.pt is chosen on their mean normalized TCT
 
 
 @dataclass
@@ -120,8 +123,8 @@ class RunState:
     frames: int = 0
     episodes: int = 0  # training episodes finished
     updates: int = 0
-    best_score: float = math.inf  # lowest censored TCT seen in evaluation
-    last_eval: float = math.nan  # censored TCT of the latest evaluation
+    best_score: float = math.inf  # lowest selection score seen in evaluation (censored TCT; normalized with train.scenarios)
+    last_eval: float = math.nan  # selection score of the latest evaluation
     wall_s: float = 0.0
 
 
@@ -148,7 +151,12 @@ class Trainer:
         learner = ALGORITHMS[algo_name].learner
         # no device (the simulation is on the CPU in any case): the Collector then does not cast
         # every step's data to a storing device (about 4% of collection time); the data are the same
-        env = ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,), device=None)
+        scenarios = load_scenario_distribution(train_cfg.scenarios) if train_cfg.scenarios else None
+        env = ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,), device=None, scenarios=scenarios)
+        obs = config_to_dict(site)["obs"]
+        self.eval_sites = [site] if scenarios is None else [  # validation scenarios: drawn, never the test split
+            scenarios.sample(np.random.default_rng([train_cfg.eval_seed, i]), obs=obs) for i in range(train_cfg.eval_scenarios)]
+        self.score_key = "tct_censored_mean" if scenarios is None else "tct_censored_normalized_mean"
         self.env = with_reward(env, self.reward_terms, team=learner.team_reward)
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
         self.dims = EnvDims.of(self.env.base_env.core, self.env.full_action_spec_unbatched)
@@ -236,10 +244,14 @@ class Trainer:
         return metrics
 
     def evaluate(self, episodes: int | None = None) -> dict:
-        """Greedy policy through the shared harness on the evaluation seeds."""
+        """Greedy policy through the shared harness on the evaluation seeds: its summary, or with
+        ``train.scenarios`` the mean of the summaries over the validation scenarios."""
         policy = LearnedPolicy(self.algo.actor())
-        result = evaluate(self.site, self.algo_name, lambda: policy, episodes or self.cfg.eval_episodes, self.cfg.eval_seed, progress=False)
-        return result.summary()
+        summaries = [evaluate(site, self.algo_name, lambda: policy, episodes or self.cfg.eval_episodes, self.cfg.eval_seed,
+                              progress=False).summary() for site in self.eval_sites]
+        if len(summaries) == 1:
+            return summaries[0]
+        return {k: float(np.nanmean([s[k] for s in summaries])) for k, v in summaries[0].items() if isinstance(v, float)}
 
     def train(self) -> RunState:
         """Run (or continue) training to ``train.iterations``, or until ``train.time_budget`` is
@@ -292,9 +304,9 @@ class Trainer:
                         "eval/tct_censored_normalized": summary["tct_censored_normalized_mean"],
                         "eval/task_success": summary["task_success_mean"],
                     })
-                    self.state.last_eval = summary["tct_censored_mean"]
-                    if summary["tct_censored_mean"] < self.state.best_score:
-                        self.state.best_score = summary["tct_censored_mean"]
+                    self.state.last_eval = summary[self.score_key]
+                    if summary[self.score_key] < self.state.best_score:
+                        self.state.best_score = summary[self.score_key]
                         self.save(self.run_dir / "checkpoints" / "best.pt", full=False)
                 self._log(metrics)
                 bar.update(1)

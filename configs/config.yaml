@@ -33,6 +33,8 @@ train:  # arl train (arl/train.py TrainConfig)
   checkpoint_every: 25  # iterations between checkpoints (and at the end, and at a stop)
   time_budget: 0  # wall seconds, then stop at an iteration boundary with a checkpoint (0: none; a resumed run gets a fresh budget)
   threads: 0  # torch intra-op threads of the updates (0: torch's default; collection always uses one)
+  scenarios: null  # a scenario distribution (configs/scenario_distribution/, e.g. generalist): every training episode draws its scenario
+  eval_scenarios: 4  # with scenarios: validation scenarios drawn from it (eval_seed) that evaluations play; best.pt is chosen on their mean normalized TCT
   progress: true
 logger:
   csv: true  # always written: RUN/logs/scalars/<group>/<name>.csv

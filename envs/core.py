@@ -4,22 +4,28 @@ outside, from the event signals, by ``arl.envs.rewards``).
 :class:`BatchCore` runs B sites of one scenario on a shared :class:`~arl.envs.store.SiteStore`,
 so a step of all of them is one lock-step physics pass and one vectorized observation pass (the
 TorchRL env with ``batch_size=(B,)``); :class:`EnvCore` is the same engine for one site (the
-PettingZoo env, the evaluation harness, rendering).
+PettingZoo env, the evaluation harness, rendering); :class:`MixtureCore` gives each of B sites a
+new scenario drawn from a distribution at every reset (training the generalist agents). All three
+share the sizes an agent's networks depend on: ``n_robots``, ``n_actions``, ``obs_size``,
+``state_size``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
 from .codes import EVENT_NAMES
-from .config import SiteConfig
+from .config import ConfigError, SiteConfig, config_to_dict
 from .observation import ObservationBuilder
 from .site import Site, episode_ends, step_sites
 from .store import SiteStore
 from .structure import Structure, load_structure
+
+if TYPE_CHECKING:
+    from .scenarios import ScenarioDistribution
 
 
 @dataclass
@@ -54,6 +60,8 @@ class BatchCore:
         self.store = SiteStore(cfg, structure if structure is not None else load_structure(cfg.structure), n_sites)
         self.sites = [Site(cfg, store=self.store, row=b) for b in range(n_sites)]
         self.obs = ObservationBuilder(self.store, self.sites)
+        self.n_sites, self.n_robots = n_sites, cfg.n_robots
+        self.n_actions, self.obs_size, self.state_size = self.store.scenario.actions.n, self.obs.size, self.obs.state_size
 
     def _transition(self, rows: np.ndarray, counters: np.ndarray) -> Transition:
         """The transition of the sites at ``rows`` whose event counters are ``counters``
@@ -96,3 +104,56 @@ class EnvCore:
 
     def step(self, actions: np.ndarray) -> Transition:
         return self.batch.step([0], np.asarray(actions)[None]).row(0)
+
+
+class MixtureCore:
+    """B sites, each of which plays a scenario drawn from ``scenarios`` at every reset, with the
+    team size, candidate slots and observation settings of ``cfg`` (what sizes the agents'
+    networks). Site ``b``'s scenario is drawn from the seed of its episode, so episodes are
+    reproducible. Each site runs on its own one-site :class:`BatchCore` (building one takes about
+    2 ms), so a step costs B small steps instead of one batched pass."""
+
+    def __init__(self, cfg: SiteConfig, scenarios: ScenarioDistribution, n_sites: int = 1) -> None:
+        self.cfg, self.scenarios = cfg, scenarios
+        self._cores = [BatchCore(cfg) for _ in range(n_sites)]  # the base scenario until the first reset
+        first = self._cores[0]
+        self.n_sites, self.n_robots = n_sites, cfg.n_robots
+        self.n_actions, self.obs_size, self.state_size = first.n_actions, first.obs_size, first.state_size
+        self._obs = config_to_dict(cfg)["obs"]
+
+    @property
+    def sites(self) -> list[Site]:
+        """The site of every row (a new object after each reset of that row)."""
+        return [core.sites[0] for core in self._cores]
+
+    def _draw(self, seed: int | None) -> BatchCore:
+        site = self.scenarios.sample(np.random.default_rng(seed), obs=self._obs)
+        if (site.n_robots, site.decision.n_candidates) != (self.n_robots, self.cfg.decision.n_candidates):
+            raise ConfigError(f"train.scenarios: a drawn scenario has {site.n_robots} robots and "
+                              f"{site.decision.n_candidates} candidates, the agents are built for "
+                              f"{self.n_robots} and {self.cfg.decision.n_candidates}")
+        return BatchCore(site)
+
+    @staticmethod
+    def _stack(parts: list[Transition]) -> Transition:
+        return Transition(
+            observation=np.concatenate([p.observation for p in parts]),
+            action_mask=np.concatenate([p.action_mask for p in parts]),
+            state=np.concatenate([p.state for p in parts]),
+            events={k: np.concatenate([p.events[k] for p in parts]) for k in parts[0].events},
+            terminated=np.concatenate([p.terminated for p in parts]),
+            truncated=np.concatenate([p.truncated for p in parts]),
+        )
+
+    def reset(self, rows: Sequence[int] | np.ndarray, seeds: Sequence[int | None]) -> Transition:
+        """Draw a scenario for each of ``rows`` from its seed and start its episode."""
+        parts = []
+        for b, seed in zip(np.asarray(rows, dtype=np.int64).tolist(), seeds):
+            self._cores[b] = self._draw(seed)
+            parts.append(self._cores[b].reset([0], [seed]))
+        return self._stack(parts)
+
+    def step(self, rows: Sequence[int] | np.ndarray, actions: np.ndarray) -> Transition:
+        """Apply ``actions[i]`` at ``rows[i]``, one site after another."""
+        return self._stack([self._cores[b].step([0], a[None]) for b, a in
+                            zip(np.asarray(rows, dtype=np.int64).tolist(), np.asarray(actions))])

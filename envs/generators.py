@@ -300,12 +300,12 @@ class StructureDistribution:
     name: str
     families: Mapping[str, Mapping[str, tuple[int, int]]]
 
-    def sample(self, rng: np.random.Generator) -> str:
-        """A spec string drawn from the distribution."""
+    def sample(self, rng: np.random.Generator, seeds: tuple[int, int] = (0, 2**31)) -> str:
+        """A spec string drawn from the distribution, its seed from ``[seeds[0], seeds[1])``."""
         names = sorted(self.families)
         name = names[int(rng.integers(len(names)))]
         params = {k: int(rng.integers(lo, hi + 1)) for k, (lo, hi) in self.families[name].items()}
-        params["seed"] = int(rng.integers(2**31))
+        params["seed"] = int(rng.integers(*seeds))
         return spec(name, _check(FAMILIES[name], params, f"distribution {self.name!r}"))
 
 

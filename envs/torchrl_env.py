@@ -21,7 +21,7 @@ from torchrl.envs import EnvBase
 
 from .config import SiteConfig, load_scenario
 from .rewards import DEFAULT_REWARD, reward_config
-from .core import BatchCore, Transition
+from .core import BatchCore, MixtureCore, Transition
 from .keys import (
     ACTION,
     ACTION_MASK,
@@ -35,6 +35,7 @@ from .keys import (
     TRUNCATED,
 )
 from .codes import EVENT_NAMES
+from .scenarios import ScenarioDistribution
 from .structure import load_structure
 
 
@@ -46,14 +47,19 @@ def episode_seed(base: int, env_index: int, episode: int) -> int:
 class ConstructionTorchEnv(EnvBase):
     """B construction sites as one batched TorchRL multi-agent env (``batch_size=()`` or ``(B,)``)."""
 
-    def __init__(self, cfg: SiteConfig, batch_size: Sequence[int] | torch.Size = (), device: Any = "cpu") -> None:
+    def __init__(self, cfg: SiteConfig, batch_size: Sequence[int] | torch.Size = (), device: Any = "cpu",
+                 scenarios: ScenarioDistribution | None = None) -> None:
+        """B sites of scenario ``cfg``; with ``scenarios``, each sub-env draws a new scenario from
+        that distribution at every reset (:class:`~arl.envs.core.MixtureCore`), ``cfg`` giving the
+        team size, candidate slots and observation settings."""
         batch_size = torch.Size(batch_size)
         if len(batch_size) > 1:
             raise ValueError(f"batch_size: at most one dimension (B,), got {tuple(batch_size)}")
         super().__init__(device=device, batch_size=batch_size)
         self.cfg = cfg
         n_sites = batch_size[0] if batch_size else 1
-        self.core = BatchCore(cfg, load_structure(cfg.structure), n_sites)
+        self.core: BatchCore | MixtureCore = (BatchCore(cfg, load_structure(cfg.structure), n_sites) if scenarios is None
+                                              else MixtureCore(cfg, scenarios, n_sites))
         self.n_agents = cfg.n_robots
         self._episodes = np.zeros(n_sites, dtype=np.int64)
         self._base_seed = 0
@@ -66,20 +72,20 @@ class ConstructionTorchEnv(EnvBase):
         bs = self.batch_size
         n = self.n_agents
         core = self.core
-        n_act = core.sites[0].actions.n
+        n_act = core.n_actions
         agent_shape = (*bs, n)
         events = Composite({name: Unbounded((*agent_shape, 1)) for name in EVENT_NAMES}, shape=agent_shape)
         self.observation_spec = Composite(
             {
                 GROUP: Composite(
                     {
-                        OBSERVATION: Unbounded((*agent_shape, core.obs.size)),
+                        OBSERVATION: Unbounded((*agent_shape, core.obs_size)),
                         ACTION_MASK: Binary(n=n_act, shape=(*agent_shape, n_act), dtype=torch.bool),
                         EVENTS: events,
                     },
                     shape=agent_shape,
                 ),
-                STATE: Unbounded((*bs, core.obs.state_size)),
+                STATE: Unbounded((*bs, core.state_size)),
             },
             shape=bs,
         )
@@ -146,7 +152,7 @@ class ConstructionTorchEnv(EnvBase):
         (finished, waiting for their reset) keep their last state with zero reward and events.
         When ``rows`` are all sub-envs, ``tr`` itself (the core returns fresh arrays)."""
         last = self._last
-        if last is None or (tr is not None and len(rows) == self.core.store.n_sites):
+        if last is None or (tr is not None and len(rows) == self.core.n_sites):
             return tr
         out = Transition(
             observation=last.observation.copy(),
@@ -165,7 +171,7 @@ class ConstructionTorchEnv(EnvBase):
         return out
 
     def _reset_which(self, tensordict: TensorDictBase | None) -> np.ndarray:
-        n_sites = self.core.store.n_sites
+        n_sites = self.core.n_sites
         if tensordict is None or self._last is None:
             return np.ones(n_sites, dtype=bool)
         flags = tensordict.get("_reset", None)
@@ -186,7 +192,7 @@ class ConstructionTorchEnv(EnvBase):
         return self._pack(self._last, with_reward=False)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        n_sites = self.core.store.n_sites
+        n_sites = self.core.n_sites
         actions = tensordict.get((GROUP, ACTION)).reshape(n_sites, self.n_agents).cpu().numpy()
         rows = np.flatnonzero(~(self._last.terminated | self._last.truncated))
         if rows.size:

@@ -1,0 +1,110 @@
+"""Scenario distributions: a new scenario for every training episode (the generalist agents).
+
+A distribution (``configs/scenario_distribution/NAME.yaml``) names a base scenario (``env``), a
+structure distribution (``structures``, see :mod:`arl.envs.generators`), ``variants`` (mappings of
+scenario fields, one drawn uniformly per episode: the features of a scenario, such as typed supply
+with a heavy fleet) and ``choose`` (dotted scenario fields, each drawn uniformly from its list,
+independently: depots, team size). Every draw also gets a random ``deliveries.seed`` and
+``blocks.seed``. What a distribution may not change is what the agents' networks are sized by:
+the observation settings (``obs``, set from the caller), the candidate slots and, with
+``fixed_team``, the team size.
+
+Generated structures are drawn with seeds from :data:`TRAIN_SEEDS` only; seeds below its start
+are kept for evaluation, so a test split of generated structures (and every scenario of the
+suite) is never trained on.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from ..configs import CONFIG_ROOT
+from .config import ConfigError, SiteConfig, load_scenario
+from .generators import StructureDistribution, load_distribution
+
+DISTRIBUTION_DIR = CONFIG_ROOT / "scenario_distribution"
+TRAIN_SEEDS = (1000, 2**31)  # generator and schedule seeds of training draws: [lo, hi)
+_FIXED = ("obs", "decision")  # sections that size the networks: never drawn
+
+
+@dataclass(frozen=True)
+class ScenarioDistribution:
+    """Draws validated scenario configs (see the module docstring)."""
+
+    name: str
+    env: str
+    structures: StructureDistribution
+    variants: tuple[Mapping[str, Any], ...]
+    choose: Mapping[str, tuple[Any, ...]]
+
+    def sample(self, rng: np.random.Generator, obs: Mapping[str, Any] | None = None) -> SiteConfig:
+        """A scenario drawn from the distribution, with the observation settings ``obs``."""
+        fields: dict[str, Any] = copy.deepcopy(dict(self.variants[int(rng.integers(len(self.variants)))]))
+        for path, values in self.choose.items():
+            _set(fields, path, values[int(rng.integers(len(values)))])
+        lo, hi = TRAIN_SEEDS
+        _set(fields, "deliveries.seed", int(rng.integers(lo, hi)))
+        _set(fields, "blocks.seed", int(rng.integers(lo, hi)))
+        fields["structure"] = self.structures.sample(rng, seeds=TRAIN_SEEDS)
+        fields["name"] = f"{self.name}:{fields['structure']}"
+        if obs is not None:
+            fields["obs"] = dict(obs)
+        return load_scenario(self.env, **fields)
+
+
+def _set(fields: dict[str, Any], path: str, value: Any) -> None:
+    *sections, key = path.split(".")
+    for s in sections:
+        fields = fields.setdefault(s, {})
+    fields[key] = value
+
+
+def distribution_from_dict(data: Any, where: str) -> ScenarioDistribution:
+    """Validate ``{name, env, structures, variants?, choose?}``; every combination of a variant
+    and the choices is checked by building its config once."""
+    allowed = {"name", "env", "structures", "variants", "choose"}
+    if not isinstance(data, Mapping) or not {"name", "env", "structures"} <= set(data) or set(data) - allowed:
+        raise ConfigError(f"{where}: must be a mapping with 'name', 'env', 'structures' and optionally 'variants', 'choose'")
+    variants = tuple(data.get("variants") or [{}])
+    choose = {str(k): tuple(v) for k, v in (data.get("choose") or {}).items()}
+    for i, variant in enumerate(variants):
+        if not isinstance(variant, Mapping):
+            raise ConfigError(f"{where}: variants[{i}] must be a mapping of scenario fields")
+        for section in _FIXED:
+            if section in variant:
+                raise ConfigError(f"{where}: variants[{i}].{section}: not allowed (it sizes the agents' networks)")
+    for path, values in choose.items():
+        if path.split(".")[0] in _FIXED:
+            raise ConfigError(f"{where}: choose.{path}: not allowed (it sizes the agents' networks)")
+        if not values:
+            raise ConfigError(f"{where}: choose.{path}: give at least one value")
+    for i, variant in enumerate(variants):  # every combination the distribution can draw
+        for combo in itertools.product(*choose.values()):
+            fields = copy.deepcopy(dict(variant))
+            for path, value in zip(choose, combo):
+                _set(fields, path, value)
+            try:
+                load_scenario(data["env"], **fields)
+            except ConfigError as exc:
+                picks = ", ".join(f"{p}={v!r}" for p, v in zip(choose, combo))
+                raise ConfigError(f"{where}: variants[{i}] with {picks}: {exc}") from None
+    return ScenarioDistribution(str(data["name"]), str(data["env"]), load_distribution(str(data["structures"])),
+                                variants, choose)
+
+
+def load_scenario_distribution(name_or_path: str | Path) -> ScenarioDistribution:
+    """A shipped distribution (``configs/scenario_distribution/NAME.yaml``) or a YAML path."""
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        path = DISTRIBUTION_DIR / f"{name_or_path}.yaml"
+    if not path.exists():
+        shipped = ", ".join(sorted(p.stem for p in DISTRIBUTION_DIR.glob("*.yaml")))
+        raise ConfigError(f"train.scenarios: {str(name_or_path)!r} not found (shipped: {shipped})")
+    return distribution_from_dict(yaml.safe_load(path.read_text()), str(path))
