@@ -21,6 +21,7 @@ from ..envs.core import Transition
 from ..envs.offers import ESTIMATE_INPUTS, task_estimates
 from ..envs.schema import param
 from ..envs.site import Site
+from .errands import free_times
 
 
 @dataclass
@@ -83,6 +84,12 @@ class DecisionContext:
     offer_valid: np.ndarray  # (n, k) bool: the battery covers the offer and the way to a charger after it
     block_state: np.ndarray  # (n_blocks,) int: codes.BlockState
     task_queue: np.ndarray  # open blocks, highest priority first (lower layers, then row-major order)
+    task: np.ndarray  # (n,) int: the block each robot fetches, carries or places, -1 none
+    payload_limit: np.ndarray  # (n,) heaviest block each robot can carry (kg)
+    block_mass: np.ndarray  # (n_blocks,) (kg)
+    block_support: np.ndarray  # (n_blocks,) int: the block each one rests on, -1 on the ground
+    free_at: np.ndarray  # (n,) when each robot is next free to take a task (s): now if deciding, inf if down (algos.errands)
+    free_pos: np.ndarray  # (n, 2) where it will be then (m): its task's placing pose, its charger, or where it is
     estimate: TaskEstimator | None = None  # estimates for any robot, task and start (None in hand-made contexts)
 
 
@@ -95,6 +102,7 @@ def _frozen(x: np.ndarray) -> np.ndarray:
 def decision_context(site: Site, tr: Transition) -> DecisionContext:
     """The read-only context of ``site`` after the reset or step that returned ``tr``."""
     st = site.state
+    free_at, free_pos = free_times(site)
     return DecisionContext(
         n_robots=site.n,
         actions=site.actions,
@@ -112,6 +120,12 @@ def decision_context(site: Site, tr: Transition) -> DecisionContext:
         offer_valid=_frozen(st.offer_valid),
         block_state=_frozen(st.block_state),
         task_queue=_frozen(np.flatnonzero(st.block_state == BlockState.OPEN)),
+        task=_frozen(st.task),
+        payload_limit=_frozen(st.payload_limit),
+        block_mass=_frozen(st.block_mass),
+        block_support=_frozen(site.structure.support),
+        free_at=_frozen(free_at),
+        free_pos=_frozen(free_pos),
         estimate=TaskEstimator(site),
     )
 

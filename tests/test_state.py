@@ -217,7 +217,8 @@ def test_every_baseline_runs_on_a_hand_built_context(name):
         pos=ro(np.zeros((3, 2))), battery=ro([900.0, 900.0, 500.0]), battery_capacity=ro([1000.0] * 3),
         offers=ro([[4, 2], [2, -1], [-1, -1]]), offer_eta=ro([[10.0, 30.0], [20.0, 0.0], [0.0, 0.0]]),
         offer_valid=ro(mask[:, :2]), block_state=ro([BlockState.PLACED] * 2 + [BlockState.OPEN] * 3),
-        task_queue=ro([2, 3, 4]), estimate=estimate,
+        task_queue=ro([2, 3, 4]), task=ro([-1, -1, -1]), payload_limit=ro([5.0] * 3), block_mass=ro([5.0] * 5),
+        block_support=ro([-1] * 5), free_at=ro([12.0, 12.0, 20.0]), free_pos=ro(np.zeros((3, 2))), estimate=estimate,
     )
     policy = make_policy(name)
     policy.reset(0)
