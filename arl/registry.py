@@ -11,6 +11,7 @@ from .algos.base import Policy
 from .algos.baselines.auction import AuctionConfig, AuctionPolicy
 from .algos.baselines.cbba import CBBAConfig, CBBAPolicy
 from .algos.baselines.greedy import GreedyConfig, GreedyPolicy
+from .algos.baselines.lookahead import LookaheadConfig, LookaheadPolicy
 from .algos.baselines.planner import PlannerConfig, PlannerPolicy
 from .algos.baselines.ptq import PTQConfig, PTQPolicy
 from .algos.baselines.random import RandomConfig, RandomPolicy
@@ -37,6 +38,7 @@ ALGORITHMS: dict[str, AlgorithmSpec] = {
     "greedy": AlgorithmSpec(GreedyPolicy, GreedyConfig),
     "ptq": AlgorithmSpec(PTQPolicy, PTQConfig),
     "planner": AlgorithmSpec(PlannerPolicy, PlannerConfig, needs_state=True),
+    "lookahead": AlgorithmSpec(LookaheadPolicy, LookaheadConfig, needs_state=True),
     "auction": AlgorithmSpec(AuctionPolicy, AuctionConfig),
     "cbba": AlgorithmSpec(CBBAPolicy, CBBAConfig),
     "iql": AlgorithmSpec(LearnedPolicy, IQLConfig, learns=True, defaults=(("share_params", False),), learner=IQL),
