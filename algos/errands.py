@@ -4,19 +4,20 @@ A planner that looks ahead needs, for busy robots too, when their current errand
 :func:`free_times` estimates it from a site's state with the site's own rules: driving legs at the
 speed limit (the distance still to go, minus the radius that counts as arrived, plus the time lost
 accelerating and braking), the depot and charger queues served first come first served on their
-capacity, the timed phases (pick, place, charge, wait) from their timers or from the config. What it
-cannot foresee: congestion, side-steps, faults, and a robot giving its errand up.
+capacity in the order of the site's queues (which it keeps outside the state arrays), the timed
+phases (pick, place, charge, wait) from their timers or from the config. What it cannot foresee:
+congestion, side-steps, faults, and a robot giving its errand up.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..envs.codes import DOWN, Status
+from ..envs.codes import DOWN, N_STATUS, WORKING, Status
 from ..envs.site import Site
 
-_TASK_ERRAND = (Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING, Status.TO_SITE, Status.PLACING)
-_CHARGE_ERRAND = (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING)
+_TIMED = np.isin(np.arange(N_STATUS), (Status.PLACING, Status.CHARGING, Status.WAITING))  # free when the timer ends
+_CHARGE_ERRAND = np.isin(np.arange(N_STATUS), (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING))
 
 
 def leg_time(dist: np.ndarray, speed: np.ndarray, max_speed: np.ndarray, max_accel: np.ndarray,
@@ -46,13 +47,13 @@ def _fifo(servers: list[float], jobs: list[tuple[float, float]]) -> list[float]:
 
 def _station(now: float, capacity: int, queue: list[int], served: np.ndarray, arriving: dict[int, float],
              timer_end: np.ndarray, duration: np.ndarray) -> dict[int, float]:
-    """When each robot in or on its way to one depot or charger is served: its ``queue`` (the
-    first ``capacity`` robots of status ``served`` in service until their timers end), then the
-    ``arriving`` robots (robot -> arrival time) in order of arrival; ``duration``: (n,) each
-    robot's service time (s)."""
-    status_served = [r for r in queue[:capacity] if served[r]]
-    servers = [float(timer_end[r]) for r in status_served] + [now] * (capacity - len(status_served))
-    waiting = [r for r in queue if r not in status_served] + sorted(arriving, key=lambda r: (arriving[r], r))
+    """When each robot waiting at or on its way to one depot or charger is served: its ``queue``
+    (of which the first ``capacity`` robots, those ``served`` ((n,) bool), are in service until
+    their timers end), then the ``arriving`` robots (robot -> arrival time) in order of arrival;
+    ``duration``: (n,) each robot's service time (s)."""
+    in_service = [r for r in queue[:capacity] if served[r]]
+    servers = [float(timer_end[r]) for r in in_service] + [now] * (capacity - len(in_service))
+    waiting = [r for r in queue if r not in in_service] + sorted(arriving, key=lambda r: (arriving[r], r))
     ready = [arriving.get(r, now) for r in waiting]
     return dict(zip(waiting, _fifo(servers, list(zip(ready, duration[waiting].tolist())))))
 
@@ -81,26 +82,29 @@ def free_times(site: Site) -> tuple[np.ndarray, np.ndarray]:
     charging = (st.battery_capacity - st.battery) / (cfg.site.charge_power - cfg.energy.idle_power)
 
     free_at = np.where(DOWN[status], np.inf, now)
-    timed = np.isin(status, (Status.PLACING, Status.CHARGING, Status.WAITING))
+    timed = _TIMED[status]
     free_at[timed] = st.timer_end[timed]
     picked = status == Status.PICKING
     free_at[picked] = st.timer_end[picked] + carry[picked] + placing[picked]
     carrying = status == Status.TO_SITE
     free_at[carrying] = drive[carrying] + placing[carrying]
-    pick_time = np.full(site.n, cfg.task.pick_time)
-    for d, queue in enumerate(site.depot_queue):
-        arriving = {int(r): float(drive[r]) for r in np.flatnonzero((status == Status.TO_DEPOT) & (st.depot == d))}
-        for r, start in _station(now, cfg.site.depot_capacity, queue, picked, arriving, st.timer_end, pick_time).items():
-            free_at[r] = start + pick_time[r] + carry[r] + placing[r]
-    for c, queue in enumerate(site.charger_queue):
-        arriving = {int(r): float(drive[r]) for r in np.flatnonzero((status == Status.TO_CHARGER) & (st.charger == c))}
-        served = status == Status.CHARGING
-        for r, start in _station(now, cfg.site.charger_capacity, queue, served, arriving, st.timer_end, charging).items():
-            free_at[r] = start + charging[r]
+    stations = (  # queues, where each robot is served, driving there, in service, capacity, service time, then
+        (site.depot_queue, st.depot, Status.TO_DEPOT, picked, cfg.site.depot_capacity, np.full(site.n, cfg.task.pick_time),
+         carry + placing),
+        (site.charger_queue, st.charger, Status.TO_CHARGER, status == Status.CHARGING, cfg.site.charger_capacity,
+         charging, np.zeros(site.n)),
+    )
+    for queues, at, driving, served, capacity, duration, then in stations:
+        for s, queue in enumerate(queues):
+            coming = np.flatnonzero((status == driving) & (at == s))
+            if queue or coming.size:
+                arriving = {int(r): float(drive[r]) for r in coming}
+                for r, start in _station(now, capacity, queue, served, arriving, st.timer_end, duration).items():
+                    free_at[r] = start + duration[r] + then[r]
 
     free_pos = st.pos.copy()
-    on_task = np.isin(status, _TASK_ERRAND) & (st.pose >= 0)
+    on_task = WORKING[status] & (st.pose >= 0)
     free_pos[on_task] = lay.poses[st.pose[on_task]]
-    on_charge = np.isin(status, _CHARGE_ERRAND) & (st.charger >= 0)
+    on_charge = _CHARGE_ERRAND[status] & (st.charger >= 0)
     free_pos[on_charge] = lay.chargers[st.charger[on_charge]]
     return free_at, free_pos
