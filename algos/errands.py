@@ -75,7 +75,8 @@ def free_times(site: Site) -> tuple[np.ndarray, np.ndarray]:
     # the carry sets out from where a robot stopped at its depot (for one on its way: where it will
     # stop, the arrival radius short of the depot on the side it comes from)
     comes_from = np.where(st.has_more[:, None], st.waypoint, st.pos) - st.goal
-    stop = st.goal + st.goal_radius[:, None] * comes_from / np.maximum(np.linalg.norm(comes_from, axis=1), 1e-9)[:, None]
+    away = np.maximum(np.linalg.norm(comes_from, axis=1), 1e-9)
+    stop = st.goal + (st.goal_radius / away)[:, None] * comes_from
     depart = np.where((status == Status.TO_DEPOT)[:, None], stop, st.pos)
     carry_dist = np.diagonal(lay.path_lengths(depart, lay.poses[pose]))
     carry = leg_time(carry_dist, 0.0, v, a, 2 * cfg.physics.arrive_radius)
@@ -89,8 +90,8 @@ def free_times(site: Site) -> tuple[np.ndarray, np.ndarray]:
     carrying = status == Status.TO_SITE
     free_at[carrying] = drive[carrying] + placing[carrying]
     stations = (  # queues, where each robot is served, driving there, in service, capacity, service time, then
-        (site.depot_queue, st.depot, Status.TO_DEPOT, picked, cfg.site.depot_capacity, np.full(site.n, cfg.task.pick_time),
-         carry + placing),
+        (site.depot_queue, st.depot, Status.TO_DEPOT, picked, cfg.site.depot_capacity,
+         np.full(site.n, cfg.task.pick_time), carry + placing),
         (site.charger_queue, st.charger, Status.TO_CHARGER, status == Status.CHARGING, cfg.site.charger_capacity,
          charging, np.zeros(site.n)),
     )

@@ -226,5 +226,5 @@ def test_every_baseline_runs_on_a_hand_built_context(name):
     assert mask[np.arange(3), actions].all() and actions[2] == act.cont
     if name == "ptq":  # robot 0 comes first and takes the queue's head
         assert actions.tolist()[:2] == [1, act.wait]
-    if name in ("planner", "auction", "cbba"):  # cheapest assignment: robot 0 -> block 4, robot 1 -> block 2
+    if name in ("planner", "auction", "cbba", "lookahead"):  # cheapest assignment: robot 0 -> block 4, robot 1 -> block 2
         assert actions.tolist()[:2] == [0, 0]

@@ -16,21 +16,25 @@ a charge) does not cover.
 
 Objective: the sum of the planned tasks' completion times. With no more robots than tasks every row
 gets a task and this is the robots' total busy time until their next task is done (what the team's
-throughput, and so the makespan, depends on); with more robots than tasks every task gets the robot
-that finishes the set soonest. A makespan-like objective (minimise the latest completion) would let
-every robot but the slowest take any task and waste their time.
+throughput, and so the makespan, depends on); with more robots than tasks every task gets a robot
+and the sum is that of the tasks' completion times. A makespan-like objective (minimise the latest
+completion in the plan) would leave every robot but the one finishing last free to take any task,
+however slow, and waste their time; the rolling horizon already keeps the plan's end in view.
 
 A deciding robot takes its assigned task if it is offered to it now; if the plan gives it a task
 that opens later, or nothing (its best task goes to a robot that will be free sooner), it waits
 and the plan is made again when it decides next. So that no robot waits for a busy robot that does
 not come (one stalled in congestion keeps looking "nearly done"), one that the plan has kept
 waiting for ``max_wait`` seconds takes the cheapest of its offered tasks that no other deciding
-robot takes. A single point of failure like the planner: each robot receives its assignment with
-probability ``1 - faults.comm_dropout`` and otherwise waits. With ``horizon`` 0 it is the planner.
-The wall time of every solve is measured. Information used (context fields): ``offers``,
-``offer_eta``, the mask, ``battery``, ``battery_capacity``, ``status``, ``free_at``, ``free_pos``,
-``task``, ``block_state``, ``block_support``, ``payload_limit``, ``block_mass``, ``estimate``,
-``time``, ``comm_dropout``.
+robot takes (``max_wait`` 0: deciding robots never wait while such a task is left, the plan only
+keeps tasks for the robots that are free soon from them). A single point of failure like the
+planner: each robot receives its assignment with probability ``1 - faults.comm_dropout`` and
+otherwise waits. With ``horizon`` 0 it is the planner, and so it is where a context has no
+estimator (hand-made ones). Per episode it reports its replans, the mean wall time of a solve, the
+waits it planned and the tasks taken after ``max_wait`` (``stats()``). Information used (context
+fields): ``offers``, ``offer_eta``, the mask, ``battery``, ``battery_capacity``, ``status``,
+``free_at``, ``free_pos``, ``task``, ``block_state``, ``block_support``, ``payload_limit``,
+``block_mass``, ``estimate``, ``time``, ``comm_dropout``.
 """
 
 from __future__ import annotations
@@ -52,9 +56,9 @@ _CHARGE_ERRAND = (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING)
 
 @dataclass
 class LookaheadConfig(BatteryRuleConfig):
-    horizon: float = param(20.0, ge=0.0, le=float("inf"))  # plan for robots and tasks free within this time (s); 0 = planner
+    horizon: float = param(20.0, ge=0.0, le=float("inf"))  # plan for robots and tasks free within this time (s); 0: planner
     replan_interval: float = param(0.0, ge=0.0, le=float("inf"))  # shortest simulated time between two replannings (s)
-    max_wait: float = param(10.0, ge=0.0, le=float("inf"))  # longest the plan keeps a robot with a valid offer waiting (s)
+    max_wait: float = param(10.0, ge=0.0, le=float("inf"))  # longest the plan keeps a robot with an offer waiting (s)
 
 
 class Assignment(NamedTuple):
@@ -84,7 +88,8 @@ def assignment_problem(ctx: DecisionContext, deciding: np.ndarray, horizon: floa
         below = np.where(ctx.block_support >= 0, placer[np.maximum(ctx.block_support, 0)], -1)
         opens = np.where(below >= 0, ctx.free_at[np.maximum(below, 0)], np.inf)
         opens[ctx.block_state == BlockState.OPEN] = now
-        tasks = np.flatnonzero((ctx.block_state == BlockState.OPEN) | ((ctx.block_state == BlockState.LOCKED) & (opens - now < horizon)))
+        soon_open = (ctx.block_state == BlockState.LOCKED) & (opens - now < horizon)
+        tasks = np.flatnonzero((ctx.block_state == BlockState.OPEN) | soon_open)
         open_at = opens[tasks]
     cost = np.full((len(robots), len(tasks)), _UNREACHABLE)
     slot = np.full((len(robots), len(tasks)), -1)
@@ -92,7 +97,8 @@ def assignment_problem(ctx: DecisionContext, deciding: np.ndarray, horizon: floa
         est = ctx.estimate(robots, tasks, start=ctx.free_pos[robots])
         start = np.maximum(ctx.free_at[robots][:, None], open_at[None, :]) - now
         later = ~ctx.needs_decision[robots][:, None] | (open_at > now)[None, :]
-        able = (ctx.block_mass[tasks][None, :] <= ctx.payload_limit[robots][:, None]) & (est.energy <= battery[robots][:, None])
+        able = ctx.block_mass[tasks][None, :] <= ctx.payload_limit[robots][:, None]
+        able &= est.energy <= battery[robots][:, None]
         cost[later & able] = (start + est.eta)[later & able]
     rows, slots = np.nonzero(valid)
     at_row = np.searchsorted(robots, deciding[rows])
@@ -114,7 +120,7 @@ class LookaheadPolicy(Policy):
         self.rng = np.random.default_rng(seed)
         self.last_plan = -np.inf
         self.solve_s: list[float] = []
-        self.waiting_since: dict[int, float] = {}  # robot -> when the plan first told it to wait, in its current run of waits
+        self.waiting_since: dict[int, float] = {}  # robot -> since when the plan keeps it waiting
         self.waits = self.forced = 0
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
@@ -132,15 +138,15 @@ class LookaheadPolicy(Policy):
         rows, cols = linear_sum_assignment(p.cost)
         choice = np.full(len(p.robots), -1)  # the slot each row takes now
         choice[rows] = np.where(p.cost[rows, cols] < _UNREACHABLE, p.slot[rows, cols], -1)
-        taken = np.zeros(len(p.tasks), dtype=bool)  # tasks taken now
-        taken[cols[choice[rows] >= 0]] = True
+        taken_now = np.zeros(len(p.tasks), dtype=bool)
+        taken_now[cols[choice[rows] >= 0]] = True
         heard = np.ones(len(p.robots), dtype=bool)
         heard[rows] = self.rng.random(len(rows)) >= ctx.comm_dropout
         now = np.isin(p.robots, deciding)
         since = np.array([self.waiting_since.get(int(r), ctx.time) for r in p.robots])
         impatient = np.flatnonzero(now & (choice < 0) & (ctx.time - since >= self.cfg.max_wait))
         if impatient.size:
-            choice[impatient] = self._leftover(p, taken, impatient)
+            choice[impatient] = self._leftover(p, taken_now, impatient)
             heard[impatient] = self.rng.random(len(impatient)) >= ctx.comm_dropout
             self.forced += int((choice[impatient] >= 0).sum())
         self.solve_s.append(time.perf_counter() - start)
