@@ -59,7 +59,7 @@ def test_structure_by_path_and_multirun(tmp_path):
 @pytest.mark.parametrize(
     "args,message",
     [
-        (["algo=nope"], "algo: 'nope' unknown (allowed: auction, cbba, greedy, iql, iql_shared, planner, ptq, qmix, random, vdn)"),
+        (["algo=nope"], "algo: 'nope' unknown (allowed: auction, cbba, greedy, iql, iql_shared, lookahead, planner, ptq, qmix, random, vdn)"),
         (["env=moon"], "env: 'moon' unknown (allowed: site10x100, site50x1000, site_small)"),
         (["failures=meteor"], "failures: 'meteor' unknown (allowed: combined, comm_dropout, downtime10"),
         (["structure=dome"], "structure: 'dome' unknown (allowed: box10x10x10"),
