@@ -98,7 +98,7 @@ def assignment_problem(ctx: DecisionContext, deciding: np.ndarray, horizon: floa
         start = np.maximum(ctx.free_at[robots][:, None], open_at[None, :]) - now
         later = ~ctx.needs_decision[robots][:, None] | (open_at > now)[None, :]
         able = ctx.block_mass[tasks][None, :] <= ctx.payload_limit[robots][:, None]
-        able &= est.energy <= battery[robots][:, None]
+        able &= np.isfinite(est.eta) & (est.energy <= battery[robots][:, None])  # inf: no depot has the block now
         cost[later & able] = (start + est.eta)[later & able]
     rows, slots = np.nonzero(valid)
     at_row = np.searchsorted(robots, deciding[rows])
