@@ -60,7 +60,9 @@ def context(pos, spots, offers, *, legal=None, deciding=None, k=None, battery=10
         status=ro(np.where(deciding, Status.IDLE, Status.TO_DEPOT)), pos=ro(pos, float),
         battery=ro(np.full(n, battery)), battery_capacity=ro(np.full(n, 1000.0)), offers=ro(slots),
         offer_eta=ro(eta), offer_valid=ro(mask[:, :k]), block_state=ro(np.full(len(spots), BlockState.OPEN)),
-        task_queue=ro(np.arange(len(spots))), estimate=est,
+        task_queue=ro(np.arange(len(spots))), task=ro(np.full(n, -1)), payload_limit=ro(np.full(n, 5.0)),
+        block_mass=ro(np.full(len(spots), 5.0)), block_support=ro(np.full(len(spots), -1)),
+        free_at=ro(np.where(deciding, 0.0, np.inf)), free_pos=ro(pos, float), estimate=est,
     )
 
 
