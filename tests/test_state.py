@@ -217,7 +217,8 @@ def test_every_baseline_runs_on_a_hand_built_context(name):
         pos=ro(np.zeros((3, 2))), battery=ro([900.0, 900.0, 500.0]), battery_capacity=ro([1000.0] * 3),
         offers=ro([[4, 2], [2, -1], [-1, -1]]), offer_eta=ro([[10.0, 30.0], [20.0, 0.0], [0.0, 0.0]]),
         offer_valid=ro(mask[:, :2]), block_state=ro([BlockState.PLACED] * 2 + [BlockState.OPEN] * 3),
-        task_queue=ro([2, 3, 4]), estimate=estimate,
+        task_queue=ro([2, 3, 4]), task=ro([-1, -1, -1]), payload_limit=ro([5.0] * 3), block_mass=ro([5.0] * 5),
+        block_support=ro([-1] * 5), free_at=ro([12.0, 12.0, 20.0]), free_pos=ro(np.zeros((3, 2))), estimate=estimate,
     )
     policy = make_policy(name)
     policy.reset(0)
@@ -225,5 +226,5 @@ def test_every_baseline_runs_on_a_hand_built_context(name):
     assert mask[np.arange(3), actions].all() and actions[2] == act.cont
     if name == "ptq":  # robot 0 comes first and takes the queue's head
         assert actions.tolist()[:2] == [1, act.wait]
-    if name in ("planner", "auction", "cbba"):  # cheapest assignment: robot 0 -> block 4, robot 1 -> block 2
+    if name in ("planner", "auction", "cbba", "lookahead"):  # cheapest assignment: robot 0 -> block 4, robot 1 -> block 2
         assert actions.tolist()[:2] == [0, 0]
