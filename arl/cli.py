@@ -192,7 +192,7 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
         names = [cfg.algo.name]
     algos = []
     for name in names:
-        params = _algo_params(cfg, name)
+        params = {**_algo_params(cfg, name), **(suite.params.get(name, {}) if suite is not None else {})}
         algorithm_config(name, params, prefix="algo" if command != "benchmark" else f"algo/{name}")
         algos.append((name, params))
     learned = [name for name, _ in algos if ALGORITHMS[name].learns]

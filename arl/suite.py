@@ -5,7 +5,9 @@ A suite is ``configs/suite/NAME.yaml`` (a Hydra group: ``suite=NAME``; :func:`lo
 any YAML path): a ``name``, a ``doc`` and
 ``scenarios``, a mapping from each scenario's name to ``env`` (a shipped scenario it builds on),
 ``doc`` (what it tests) and any :class:`~arl.envs.config.SiteConfig` fields to change (nested as
-in ``configs/env/``; ``structure`` may be a shipped name, a file or a ``gen:`` spec). A scenario
+in ``configs/env/``; ``structure`` may be a shipped name, a file or a ``gen:`` spec); and
+optionally ``params``, per method the parameters chosen for the suite (on selection seeds, by
+``benchmarks/select_baseline_params.py``), which replace the method's config defaults. A scenario
 may not set ``obs``: observations belong to the agent, so the command line's ``env.obs`` applies
 to every scenario (a learned agent is evaluated with the layout it was trained on).
 
@@ -30,6 +32,7 @@ import yaml
 from .configs import CONFIG_ROOT
 from .envs.config import ConfigError, SiteConfig, load_scenario
 from .evaluation import Evaluation
+from .registry import algorithm_config
 from .stats import censored_tct
 
 SUITE_DIR = CONFIG_ROOT / "suite"
@@ -49,6 +52,7 @@ class Suite:
     name: str
     doc: str
     scenarios: tuple[SuiteScenario, ...]
+    params: Mapping[str, Mapping[str, Any]]  # method -> the parameters chosen for this suite
 
 
 def suite_names() -> list[str]:
@@ -79,6 +83,9 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
         data, label = yaml.safe_load(path.read_text()), path.stem
     if not isinstance(data, Mapping) or not isinstance(data.get("scenarios"), Mapping) or not data["scenarios"]:
         raise ConfigError(f"suite {label}: must hold a mapping with a non-empty 'scenarios' mapping")
+    params = {str(m): dict(p) for m, p in (data.get("params") or {}).items()}
+    for method, fields in params.items():
+        algorithm_config(method, fields, prefix=f"suite {label}: params.{method}")
     scenarios = []
     for name, entry in data["scenarios"].items():
         where = f"suite {label}: scenarios.{name}"
@@ -97,7 +104,7 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
         scenarios.append(SuiteScenario(str(name), str(entry.get("doc", "")), site))
-    return Suite(str(data.get("name", label)), str(data.get("doc", "")), tuple(scenarios))
+    return Suite(str(data.get("name", label)), str(data.get("doc", "")), tuple(scenarios), params)
 
 
 def _normalized(evaluation: Evaluation) -> np.ndarray:
@@ -178,6 +185,7 @@ def write_suite(out: Path, suite: Suite, results: Mapping[str, Sequence[Evaluati
     rows = aggregate(results)
     table = suite_table(suite, results, rows)
     lev = {name: leverage([e.summary() for e in evaluations]) for name, evaluations in results.items()}
-    (out / "suite.json").write_text(json.dumps({"suite": suite.name, "aggregate": rows, "leverage": lev}, indent=2))
+    (out / "suite.json").write_text(json.dumps({"suite": suite.name, "params": suite.params, "aggregate": rows,
+                                                  "leverage": lev}, indent=2))
     (out / "suite.md").write_text(table + "\n")
     return table

@@ -1,7 +1,7 @@
 """Choose every classical baseline's parameters on the suite's selection seeds, the same way for all.
 
 For each method: first its own parameter over the grid below (the shared battery rule at its
-default), then ``recharge_below`` over {0.1, 0.2, 0.3} at the best of those. The score is the
+default), then ``recharge_below`` over {0.05, 0.1, 0.2, 0.3} at the best of those. The score is the
 suite's aggregate normalized TCT (mean over scenarios of censored TCT / lower bound) on the
 selection seeds (``--seed``, default 5000), which no reported result uses: the suite's tables use
 ``eval.seed`` 0. Ties keep the earlier (default-side) value. Writes ``selection.json`` (every
@@ -32,7 +32,7 @@ GRIDS: dict[str, dict[str, list]] = {
     "lookahead": {"horizon": [0.0, 10.0, 20.0, 40.0]},
     "cbba": {"bundle_length": [1, 2, 3, 5]},
 }
-RECHARGE = [0.2, 0.1, 0.3]  # the default first
+RECHARGE = [0.2, 0.1, 0.3, 0.05]  # the default first
 
 
 def score(suite, method: str, params: dict, episodes: int, seed: int) -> float:

@@ -29,6 +29,22 @@ def test_shipped_suites_load_and_the_main_one_has_at_least_eight_scenarios():
         Site(scenario.site)
 
 
+def test_suite_params_replace_the_methods_defaults(tmp_path, monkeypatch):
+    import arl.cli
+
+    seen = []
+    real = arl.cli.evaluate
+    monkeypatch.setattr(arl.cli, "evaluate", lambda site, name, make, *a, **k: seen.append(make()) or real(site, name, make, *a, **k))
+    path = tmp_path / "s.yaml"
+    path.write_text("name: s\nscenarios:\n  a: {env: site_small}\nparams:\n  greedy: {recharge_below: 0.35}\n")
+    assert load_suite(path).params == {"greedy": {"recharge_below": 0.35}}
+    out = tmp_path / "out"
+    assert main(["benchmark", "suite=smoke", "algos=[ptq,greedy]", "eval.episodes=1", "eval.progress=false", f"output={out}"]) == 0
+    chosen = {type(p).__name__: p.cfg.recharge_below for p in seen}
+    assert chosen == {"PTQPolicy": 0.2, "GreedyPolicy": 0.1}  # smoke's params set greedy's; ptq keeps its default
+    assert json.loads((out / "suite.json").read_text())["params"] == {"greedy": {"recharge_below": 0.1}}
+
+
 def test_command_line_obs_and_faults_apply_to_every_scenario():
     suite = load_suite("smoke", obs={"use_classes": True}, faults={"comm_dropout": 0.3})
     assert all(s.site.obs.use_classes and s.site.faults.comm_dropout == 0.3 for s in suite.scenarios)
@@ -45,6 +61,9 @@ def test_bad_suites_get_one_line_naming_the_place(tmp_path):
         load_suite(bad)
     bad.write_text("scenarios:\n  a: {env: site_small, n_robots: 0}\n")
     with pytest.raises(ConfigError, match="scenarios.a: env.n_robots"):
+        load_suite(bad)
+    bad.write_text("scenarios:\n  a: {env: site_small}\nparams:\n  greedy: {bundle_length: 2}\n")
+    with pytest.raises(ConfigError, match="params.greedy"):
         load_suite(bad)
     bad.write_text("scenarios: {}\n")
     with pytest.raises(ConfigError, match="non-empty 'scenarios'"):

@@ -12,3 +12,5 @@ scenarios:
     blocks: {n_types: 2}
     deliveries: {initial: 0.3, batch: 2, interval: 8.0}
     faults: {downtime_fraction: 0.1}
+params:  # chosen per method for this suite (here only to test that they apply)
+  greedy: {recharge_below: 0.1}
