@@ -18,7 +18,7 @@ from __future__ import annotations
 import itertools
 import shlex
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -93,6 +93,7 @@ class Job:
     train: TrainConfig | None = None
     reward_terms: dict[str, Any] | None = None
     suite: Suite | None = None
+    skip: dict[str, str] = field(default_factory=dict)  # suite scenario -> why the learned method cannot play it
 
 
 def _group_options(group: str) -> list[str]:
@@ -168,6 +169,20 @@ def _checkpoint_obs(checkpoint: Path, site: SiteConfig, cfg: DictConfig, command
     return load_scenario(site, obs=obs), _suite(command, cfg)
 
 
+def _team_size_skips(checkpoint: Path, suite: Suite | None) -> dict[str, str]:
+    """The suite scenarios a checkpoint of independent networks cannot play (another team size),
+    with the reason; an error when that is all of them."""
+    meta = read_checkpoint(checkpoint)["meta"]
+    if suite is None or meta["algo_cfg"].get("share_params", True):
+        return {}
+    n = meta["n_agents"]
+    skip = {s.name: f"{meta['algo']} has {n} independent networks, the scenario {s.site.n_robots} robots"
+            for s in suite.scenarios if s.site.n_robots != n}
+    if len(skip) == len(suite.scenarios):
+        raise UsageError(f"suite {suite.name}: {meta['algo']} can play none of its scenarios ({next(iter(skip.values()))})")
+    return skip
+
+
 def _default_output(command: str, cfg: DictConfig) -> Path:
     what = "-".join(cfg.algos) if command == "benchmark" else cfg.algo.name
     where = f"suite-{cfg.suite.name}" if cfg.get("suite") is not None else cfg.env.name
@@ -197,6 +212,7 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
         algos.append((name, params))
     learned = [name for name, _ in algos if ALGORITHMS[name].learns]
     checkpoint = Path(cfg.checkpoint) if cfg.checkpoint is not None else None
+    skip: dict[str, str] = {}
     if learned and checkpoint is not None and command != "train":
         site, suite = _checkpoint_obs(checkpoint, site, cfg, command)
     if command == "train":
@@ -208,11 +224,12 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
             raise UsageError(f"checkpoint: required for the learned algorithm {learned[0]!r} (a .pt file from arl train)")
         if len(learned) > 1:
             raise UsageError(f"algos: one checkpoint can serve only one learned algorithm, got {', '.join(learned)}")
-        for where, scenario in [("", site)] if suite is None else [(f"suite scenario {s.name}: ", s.site) for s in suite.scenarios]:
+        skip = _team_size_skips(checkpoint, suite)
+        for scenario in [site] if suite is None else [s.site for s in suite.scenarios if s.name not in skip]:
             try:
                 make_policy(learned[0], dict(algos)[learned[0]], checkpoint, scenario)
             except ConfigError as exc:
-                raise UsageError(f"{where}{exc}") from None
+                raise UsageError(f"{'' if suite is None else f'suite scenario {scenario.name}: '}{exc}") from None
     ev = build(EvalConfig, OmegaConf.to_container(cfg.eval, resolve=True), "eval")
     if command == "train":
         return _train_job(cfg, site, algos[0], job_num)
@@ -226,7 +243,8 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
             raise UsageError(f"output: {output} exists (pass overwrite=true to replace it)")
         if command != "render" and output.is_dir() and any(output.iterdir()):
             raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true to write into it)")
-    return Job(command, site, algos, ev.episodes, ev.seed, ev.progress, output, cfg.overwrite, cfg, checkpoint, suite=suite)
+    return Job(command, site, algos, ev.episodes, ev.seed, ev.progress, output, cfg.overwrite, cfg, checkpoint, suite=suite,
+               skip=skip)
 
 
 def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]], job_num: int | None) -> Job:
@@ -343,11 +361,11 @@ def run_job(job: Job) -> None:
 
 
 def _evaluate_all(job: Job, site: SiteConfig, out: Path) -> dict:
-    """Every method of the job on ``site``, on the job's seeds; results (and a benchmark's chart)
-    written to ``out``."""
+    """Every method of the job on ``site`` (a learned one unless it skips the scenario), on the
+    job's seeds; results (and a benchmark's chart) written to ``out``."""
     evaluations = [
         evaluate(site, name, lambda n=name, p=params: make_policy(n, p, job.checkpoint, site), job.episodes, job.seed, job.progress)
-        for name, params in job.algos
+        for name, params in job.algos if not (ALGORITHMS[name].learns and site.name in job.skip)
     ]
     result = write_results(out, evaluations, site.name)
     if job.command == "benchmark":
@@ -361,8 +379,8 @@ def run_suite(job: Job, suite: Suite) -> None:
     results = {}
     for scenario in suite.scenarios:
         results[scenario.name] = _evaluate_all(job, scenario.site, job.output / scenario.name)["evaluations"]
-        print(f"{scenario.name}: done")
-    print(write_suite(job.output, suite, results))
+        print(f"{scenario.name}: done" + (f" ({job.skip[scenario.name]})" if scenario.name in job.skip else ""))
+    print(write_suite(job.output, suite, results, job.skip))
     print(f"\nwrote suite.json, suite.md, config.yaml and one folder per scenario to {job.output}")
 
 

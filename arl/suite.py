@@ -155,13 +155,17 @@ def leverage(summaries: Sequence[dict]) -> dict:
             "ptq_gap": (ptq - best_tct) / ptq, "bound_gap": (best_tct - bound) / bound}
 
 
-def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows: Sequence[dict]) -> str:
-    """Markdown: the leverage of every scenario, then the aggregate and each method's normalized
-    TCT per scenario."""
+def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows: Sequence[dict],
+                skip: Mapping[str, str]) -> str:
+    """Markdown: the leverage of every scenario, then the aggregate (over the scenarios every
+    method played) and each method's normalized TCT per scenario."""
     episodes = len(next(iter(results.values()))[0].rows)
+    names = [n for n in results if n not in skip]
     lines = [f"Suite `{suite.name}`: {len(results)} scenarios, {episodes} episodes per method and scenario, same seeds.",
              "Normalized TCT = censored TCT / the scenario's lower bound; the aggregate is the mean over scenarios, "
-             "[95% CI] by a stratified bootstrap over episodes.", "",
+             "[95% CI] by a stratified bootstrap over episodes."]
+    lines += [f"Scenario `{n}` is left out of the aggregate: {why}." for n, why in skip.items()]
+    lines += ["",
              "| scenario | lower bound (s) | PTQ (s) | best classical (s) | (PTQ − best) / PTQ | (best − bound) / bound |",
              "|---|---|---|---|---|---|"]
     for name, evaluations in results.items():
@@ -169,7 +173,6 @@ def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows:
         best = f"{lev['best_tct']:.1f} ({lev['best_classical']})" if lev["best_classical"] else "n/a"
         lines.append(f"| {name} | {lev['lower_bound']:.1f} | {lev['ptq']:.1f} | {best} "
                      f"| {100 * lev['ptq_gap']:.1f}% | {100 * lev['bound_gap']:.1f}% |")
-    names = list(results)
     lines += ["", "| method | norm. TCT [95% CI] | EC (kJ) [95% CI] | SR (%) | " + " | ".join(names) + " |",
               "|---" * (4 + len(names)) + "|"]
     for r in rows:
@@ -179,13 +182,16 @@ def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows:
     return "\n".join(lines)
 
 
-def write_suite(out: Path, suite: Suite, results: Mapping[str, Sequence[Evaluation]]) -> str:
+def write_suite(out: Path, suite: Suite, results: Mapping[str, Sequence[Evaluation]],
+                skip: Mapping[str, str] | None = None) -> str:
     """Write ``suite.json`` (aggregate rows and each scenario's leverage) and ``suite.md``; return
-    the markdown. The per-scenario tables are written by the caller into ``out/SCENARIO/``."""
-    rows = aggregate(results)
-    table = suite_table(suite, results, rows)
+    the markdown. ``skip`` names the scenarios some method could not play (left out of the
+    aggregate). The per-scenario tables are written by the caller into ``out/SCENARIO/``."""
+    skip = dict(skip or {})
+    rows = aggregate({n: e for n, e in results.items() if n not in skip})
+    table = suite_table(suite, results, rows, skip)
     lev = {name: leverage([e.summary() for e in evaluations]) for name, evaluations in results.items()}
     (out / "suite.json").write_text(json.dumps({"suite": suite.name, "params": suite.params, "aggregate": rows,
-                                                  "leverage": lev}, indent=2))
+                                                  "leverage": lev, "left_out": skip}, indent=2))
     (out / "suite.md").write_text(table + "\n")
     return table

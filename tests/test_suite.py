@@ -102,12 +102,28 @@ def test_benchmark_suite_from_the_command_line(tmp_path, capsys):
     assert code == 0
     data = json.loads((out / "suite.json").read_text())
     assert [r["method"] for r in data["aggregate"]] == ["ptq", "greedy"]
-    assert set(data["leverage"]) == {"small", "small_dynamic"}
+    assert set(data["leverage"]) == {"small", "small_dynamic", "small_pair"} and data["left_out"] == {}
     for name in ("small", "small_dynamic"):
         metrics = json.loads((out / name / "metrics.json").read_text())
         assert metrics["scenario"] == name and (out / name / "table.md").exists()
     seeds = [[row["seed"] for row in csv.DictReader(open(out / n / "episodes.csv"))] for n in ("small", "small_dynamic")]
     assert seeds[0] == seeds[1] and len(seeds[0]) == 4  # same episode seeds on every scenario
+    assert data["aggregate"][0]["scenarios"] == 3
+
+
+def test_a_learned_method_skips_the_scenarios_of_another_team_size(tmp_path):
+    run = tmp_path / "run"
+    assert main(["train", "algo=iql", "env=site_small", "train.n_envs=2", "train.steps_per_env=8", "train.iterations=2",
+                 "train.eval_every=2", "train.eval_episodes=1", "train.progress=false", "logger.wandb.mode=disabled",
+                 f"output={run}"]) == 0
+    out = tmp_path / "suite"
+    assert main(["benchmark", "suite=smoke", "algos=[greedy,iql]", f"checkpoint={run}/checkpoints/best.pt",
+                 "eval.episodes=1", "eval.progress=false", f"output={out}"]) == 0
+    data = json.loads((out / "suite.json").read_text())
+    assert list(data["left_out"]) == ["small_pair"] and "3 independent networks" in data["left_out"]["small_pair"]
+    assert [r["method"] for r in data["aggregate"]] == ["greedy", "iql"] and data["aggregate"][0]["scenarios"] == 2
+    assert [m["method"] for m in json.loads((out / "small_pair" / "metrics.json").read_text())["methods"]] == ["greedy"]
+    assert "left out of the aggregate" in (out / "suite.md").read_text()
     assert "(PTQ − best) / PTQ" in (out / "suite.md").read_text()
 
 
