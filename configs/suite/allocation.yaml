@@ -54,3 +54,13 @@ scenarios:
     blocks: {n_types: 2}
     deliveries: {initial: 0.3, batch: 6, interval: 20.0}
     faults: {downtime_fraction: 0.2, comm_dropout: 0.1}
+# Each method's parameters, chosen on this suite's selection seeds (eval.seed 5000, 5 episodes per
+# scenario) by benchmarks/select_baseline_params.py, the same search for every method:
+# results/baseline_params/selection.md. Reported results use other seeds (eval.seed 0).
+params:
+  ptq: {recharge_below: 0.2}
+  greedy: {recharge_below: 0.1}
+  auction: {recharge_below: 0.1}
+  planner: {replan_interval: 0.0, recharge_below: 0.1}
+  lookahead: {horizon: 10.0, recharge_below: 0.1}
+  cbba: {bundle_length: 2, recharge_below: 0.1}
