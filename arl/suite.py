@@ -7,7 +7,8 @@ any YAML path): a ``name``, a ``doc`` and
 ``doc`` (what it tests) and any :class:`~arl.envs.config.SiteConfig` fields to change (nested as
 in ``configs/env/``; ``structure`` may be a shipped name, a file or a ``gen:`` spec); and
 optionally ``params``, per method the parameters chosen for the suite (on selection seeds, by
-``benchmarks/select_baseline_params.py``), which replace the method's config defaults. A scenario
+``benchmarks/select_baseline_params.py``), which replace the method's config defaults, or the
+name of another suite whose ``params`` apply. A scenario
 may not set ``obs``: observations belong to the agent, so the command line's ``env.obs`` applies
 to every scenario (a learned agent is evaluated with the layout it was trained on).
 
@@ -83,7 +84,10 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
         data, label = yaml.safe_load(path.read_text()), path.stem
     if not isinstance(data, Mapping) or not isinstance(data.get("scenarios"), Mapping) or not data["scenarios"]:
         raise ConfigError(f"suite {label}: must hold a mapping with a non-empty 'scenarios' mapping")
-    params = {str(m): dict(p) for m, p in (data.get("params") or {}).items()}
+    params = data.get("params") or {}
+    if isinstance(params, str):  # the parameters chosen for another suite
+        params = yaml.safe_load(_suite_path(params).read_text()).get("params") or {}
+    params = {str(m): dict(p) for m, p in params.items()}
     for method, fields in params.items():
         algorithm_config(method, fields, prefix=f"suite {label}: params.{method}")
     scenarios = []

@@ -8,6 +8,7 @@ import pytest
 
 from arl.cli import main
 from arl.envs.config import ConfigError
+from arl.envs.scenarios import TRAIN_SEEDS
 from arl.envs.site import Site
 from arl.evaluation import Evaluation
 from arl.suite import aggregate, leverage, load_suite, suite_names
@@ -20,7 +21,13 @@ def _evaluation(method, tct, bound=100.0, limit=300.0, energy=50_000.0):
 
 
 def test_shipped_suites_load_and_the_main_one_has_at_least_eight_scenarios():
-    assert {"smoke", "allocation"} <= set(suite_names())
+    assert {"smoke", "allocation", "unseen"} <= set(suite_names())
+    unseen = load_suite("unseen")
+    assert unseen.params == load_suite("allocation").params and unseen.params["cbba"]["bundle_length"] == 2
+    for scenario in unseen.scenarios + load_suite("allocation").scenarios:
+        Site(scenario.site)
+        if scenario.site.structure.startswith("gen:"):  # the test split: seeds training never draws
+            assert int(scenario.site.structure.rsplit("seed:", 1)[1]) < TRAIN_SEEDS[0]
     suite = load_suite("allocation")
     assert len(suite.scenarios) >= 8 and suite.scenarios[0].site.name == "paper"
     assert len({s.name for s in suite.scenarios}) == len(suite.scenarios)
