@@ -26,7 +26,7 @@ def test_shipped_suites_load_and_the_main_one_has_at_least_eight_scenarios():
     assert unseen.params == load_suite("allocation").params and unseen.params["cbba"]["bundle_length"] == 2
     for scenario in unseen.scenarios + load_suite("allocation").scenarios:
         Site(scenario.site)
-        if scenario.site.structure.startswith("gen:"):  # the test split: seeds training never draws
+        if "seed:" in scenario.site.structure:  # a generated test structure: a seed training never draws
             assert int(scenario.site.structure.rsplit("seed:", 1)[1]) < TRAIN_SEEDS[0]
     suite = load_suite("allocation")
     assert len(suite.scenarios) >= 8 and suite.scenarios[0].site.name == "paper"
