@@ -17,7 +17,7 @@ from ..envs.codes import DOWN, N_STATUS, WORKING, Status
 from ..envs.site import Site
 
 _TIMED = np.isin(np.arange(N_STATUS), (Status.PLACING, Status.CHARGING, Status.WAITING))  # free when the timer ends
-_CHARGE_ERRAND = np.isin(np.arange(N_STATUS), (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING))
+CHARGE_ERRAND = np.isin(np.arange(N_STATUS), (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING))  # by status: on a charging errand
 
 
 def leg_time(dist: np.ndarray, speed: np.ndarray, max_speed: np.ndarray, max_accel: np.ndarray,
@@ -106,6 +106,6 @@ def free_times(site: Site) -> tuple[np.ndarray, np.ndarray]:
     free_pos = st.pos.copy()
     on_task = WORKING[status] & (st.pose >= 0)
     free_pos[on_task] = lay.poses[st.pose[on_task]]
-    on_charge = _CHARGE_ERRAND[status] & (st.charger >= 0)
+    on_charge = CHARGE_ERRAND[status] & (st.charger >= 0)
     free_pos[on_charge] = lay.chargers[st.charger[on_charge]]
     return free_at, free_pos

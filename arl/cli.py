@@ -163,10 +163,13 @@ def _checkpoint_obs(checkpoint: Path, site: SiteConfig, cfg: DictConfig, command
         obs = read_checkpoint(checkpoint)["meta"]["site"]["obs"]
     except ConfigError as exc:
         raise UsageError(str(exc)) from None
-    with open_dict(cfg):
-        for key, value in obs.items():
-            cfg.env.obs[key] = value
-    return load_scenario(site, obs=obs), _suite(command, cfg)
+    try:
+        with open_dict(cfg):
+            for key, value in obs.items():
+                cfg.env.obs[key] = value
+        return load_scenario(site, obs=obs), _suite(command, cfg)
+    except (ConfigError, OmegaConfBaseException) as exc:
+        raise UsageError(f"checkpoint: {checkpoint}: its observation settings do not fit this version ({exc})") from None
 
 
 def _team_size_skips(checkpoint: Path, suite: Suite | None) -> dict[str, str]:
@@ -367,6 +370,8 @@ def _evaluate_all(job: Job, site: SiteConfig, out: Path) -> dict:
         evaluate(site, name, lambda n=name, p=params: make_policy(n, p, job.checkpoint, site), job.episodes, job.seed, job.progress)
         for name, params in job.algos if not (ALGORITHMS[name].learns and site.name in job.skip)
     ]
+    if not evaluations:
+        return {"evaluations": []}
     result = write_results(out, evaluations, site.name)
     if job.command == "benchmark":
         bar_chart(result["summaries"], out / "benchmark.png", title=f"{site.name}, failures={job.config.failures.name}")

@@ -163,7 +163,7 @@ def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows:
                 skip: Mapping[str, str]) -> str:
     """Markdown: the leverage of every scenario, then the aggregate (over the scenarios every
     method played) and each method's normalized TCT per scenario."""
-    episodes = len(next(iter(results.values()))[0].rows)
+    episodes = len(next(e for e in results.values() if e)[0].rows)
     names = [n for n in results if n not in skip]
     lines = [f"Suite `{suite.name}`: {len(results)} scenarios, {episodes} episodes per method and scenario, same seeds.",
              "Normalized TCT = censored TCT / the scenario's lower bound; the aggregate is the mean over scenarios, "
@@ -173,6 +173,8 @@ def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows:
              "| scenario | lower bound (s) | PTQ (s) | best classical (s) | (PTQ − best) / PTQ | (best − bound) / bound |",
              "|---|---|---|---|---|---|"]
     for name, evaluations in results.items():
+        if not evaluations:
+            continue
         lev = leverage([e.summary() for e in evaluations])
         best = f"{lev['best_tct']:.1f} ({lev['best_classical']})" if lev["best_classical"] else "n/a"
         lines.append(f"| {name} | {lev['lower_bound']:.1f} | {lev['ptq']:.1f} | {best} "
@@ -194,7 +196,7 @@ def write_suite(out: Path, suite: Suite, results: Mapping[str, Sequence[Evaluati
     skip = dict(skip or {})
     rows = aggregate({n: e for n, e in results.items() if n not in skip})
     table = suite_table(suite, results, rows, skip)
-    lev = {name: leverage([e.summary() for e in evaluations]) for name, evaluations in results.items()}
+    lev = {name: leverage([e.summary() for e in evaluations]) for name, evaluations in results.items() if evaluations}
     (out / "suite.json").write_text(json.dumps({"suite": suite.name, "params": suite.params, "aggregate": rows,
                                                   "leverage": lev, "left_out": skip}, indent=2))
     (out / "suite.md").write_text(table + "\n")

@@ -117,6 +117,9 @@ class TrainConfig:
     eval_scenarios: int = param(4, ge=1, le=10**4)  # with scenarios: evaluations play this many scenarios drawn from it with eval_seed; best.pt is chosen on their mean normalized TCT
 
 
+_SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios")
+
+
 @dataclass
 class RunState:
     iteration: int = 0
@@ -153,9 +156,8 @@ class Trainer:
         # every step's data to a storing device (about 4% of collection time); the data are the same
         scenarios = load_scenario_distribution(train_cfg.scenarios) if train_cfg.scenarios else None
         env = ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,), device=None, scenarios=scenarios)
-        obs = config_to_dict(site)["obs"]
         self.eval_sites = [site] if scenarios is None else [  # validation scenarios: drawn, never the test split
-            scenarios.sample(np.random.default_rng([train_cfg.eval_seed, i]), obs=obs) for i in range(train_cfg.eval_scenarios)]
+            scenarios.sample(np.random.default_rng([train_cfg.eval_seed, i]), like=site) for i in range(train_cfg.eval_scenarios)]
         self.score_key = "tct_censored_mean" if scenarios is None else "tct_censored_normalized_mean"
         self.env = with_reward(env, self.reward_terms, team=learner.team_reward)
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
@@ -214,6 +216,10 @@ class Trainer:
         for key in ("algo", "algo_cfg", "n_agents", "n_obs", "n_actions", "site", "reward_terms"):
             if blob["meta"][key] != mine[key]:
                 raise TrainingError(f"checkpoint {path}: its {key} differs from this run's (resume with the same config)")
+        for key in _SAME_ON_RESUME:  # what shapes the data stream and the meaning of best_score
+            if blob["meta"]["train_cfg"].get(key) != mine["train_cfg"][key]:
+                raise TrainingError(f"checkpoint {path}: its train.{key} differs from this run's "
+                                    f"({blob['meta']['train_cfg'].get(key)!r}, not {mine['train_cfg'][key]!r})")
         self.algo.load_state_dict(blob["learner"])
         self._resume = {"rng": blob["rng"], "episodes": blob["episodes"]}
         self.state = RunState(**blob["state"])

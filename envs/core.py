@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from .codes import EVENT_NAMES
-from .config import ConfigError, SiteConfig, config_to_dict
+from .config import ConfigError, SiteConfig
 from .observation import ObservationBuilder
 from .site import Site, episode_ends, step_sites
 from .store import SiteStore
@@ -114,12 +114,14 @@ class MixtureCore:
     2 ms), so a step costs B small steps instead of one batched pass."""
 
     def __init__(self, cfg: SiteConfig, scenarios: ScenarioDistribution, n_sites: int = 1) -> None:
+        if scenarios.team_sizes != {cfg.n_robots}:
+            raise ConfigError(f"train.scenarios: {scenarios.name!r} draws teams of {sorted(scenarios.team_sizes)} robots, "
+                              f"the agents are built for {cfg.n_robots} (env.n_robots)")
         self.cfg, self.scenarios = cfg, scenarios
         self._cores = [BatchCore(cfg) for _ in range(n_sites)]  # the base scenario until the first reset
         first = self._cores[0]
         self.n_sites, self.n_robots = n_sites, cfg.n_robots
         self.n_actions, self.obs_size, self.state_size = first.n_actions, first.obs_size, first.state_size
-        self._obs = config_to_dict(cfg)["obs"]
 
     @property
     def sites(self) -> list[Site]:
@@ -127,12 +129,7 @@ class MixtureCore:
         return [core.sites[0] for core in self._cores]
 
     def _draw(self, seed: int | None) -> BatchCore:
-        site = self.scenarios.sample(np.random.default_rng(seed), obs=self._obs)
-        if (site.n_robots, site.decision.n_candidates) != (self.n_robots, self.cfg.decision.n_candidates):
-            raise ConfigError(f"train.scenarios: a drawn scenario has {site.n_robots} robots and "
-                              f"{site.decision.n_candidates} candidates, the agents are built for "
-                              f"{self.n_robots} and {self.cfg.decision.n_candidates}")
-        return BatchCore(site)
+        return BatchCore(self.scenarios.sample(np.random.default_rng(seed), like=self.cfg))
 
     @staticmethod
     def _stack(parts: list[Transition]) -> Transition:

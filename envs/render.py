@@ -81,7 +81,7 @@ def render_site(site: Site, size: int = 480) -> np.ndarray:
             stocked = sorted(set(st.block_type[site.layout.supply[d]].tolist()))
             for i, t in enumerate(stocked):
                 draw.rectangle([px(xy + (-0.45 + 0.3 * i, -0.55)), px(xy + (-0.25 + 0.3 * i, -0.75))], fill=_type_colour(t))
-        if st.depot_stock[d] < UNLIMITED:
+        if site.scenario.deliveries.initial[d] < UNLIMITED:
             draw.text(px(xy + (-0.45, 0.4)), str(int(st.depot_stock[d])), fill=(255, 255, 255))
     for xy in site.layout.chargers:
         draw.rectangle([px(xy + (-0.5, 0.5)), px(xy + (0.5, -0.5))], fill=(250, 230, 90), outline=(120, 100, 0))

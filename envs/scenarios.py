@@ -6,8 +6,8 @@ scenario fields, one drawn uniformly per episode: the features of a scenario, su
 with a heavy fleet) and ``choose`` (dotted scenario fields, each drawn uniformly from its list,
 independently: depots, team size). Every draw also gets a random ``deliveries.seed`` and
 ``blocks.seed``. What a distribution may not change is what the agents' networks are sized by:
-the observation settings (``obs``, set from the caller), the candidate slots and, with
-``fixed_team``, the team size.
+the observation and decision settings (``obs``, ``decision``: the caller's); the team sizes it
+can draw are in ``team_sizes`` (an env over it needs them to fit its agents).
 
 Generated structures are drawn with seeds from :data:`TRAIN_SEEDS` only; seeds below its start
 are kept for evaluation, so a test split of generated structures (and every scenario of the
@@ -26,7 +26,7 @@ import numpy as np
 import yaml
 
 from ..configs import CONFIG_ROOT
-from .config import ConfigError, SiteConfig, load_scenario
+from .config import ConfigError, SiteConfig, config_to_dict, load_scenario
 from .generators import StructureDistribution, load_distribution
 
 DISTRIBUTION_DIR = CONFIG_ROOT / "scenario_distribution"
@@ -43,9 +43,11 @@ class ScenarioDistribution:
     structures: StructureDistribution
     variants: tuple[Mapping[str, Any], ...]
     choose: Mapping[str, tuple[Any, ...]]
+    team_sizes: frozenset[int]  # every n_robots a draw can have
 
-    def sample(self, rng: np.random.Generator, obs: Mapping[str, Any] | None = None) -> SiteConfig:
-        """A scenario drawn from the distribution, with the observation settings ``obs``."""
+    def sample(self, rng: np.random.Generator, like: SiteConfig | None = None) -> SiteConfig:
+        """A scenario drawn from the distribution, with the observation and decision settings of
+        ``like`` (the scenario the agents are built for)."""
         fields: dict[str, Any] = copy.deepcopy(dict(self.variants[int(rng.integers(len(self.variants)))]))
         for path, values in self.choose.items():
             _set(fields, path, values[int(rng.integers(len(values)))])
@@ -54,8 +56,8 @@ class ScenarioDistribution:
         _set(fields, "blocks.seed", int(rng.integers(lo, hi)))
         fields["structure"] = self.structures.sample(rng, seeds=TRAIN_SEEDS)
         fields["name"] = f"{self.name}:{fields['structure']}"
-        if obs is not None:
-            fields["obs"] = dict(obs)
+        if like is not None:
+            fields.update({k: v for k, v in config_to_dict(like).items() if k in _FIXED})
         return load_scenario(self.env, **fields)
 
 
@@ -85,18 +87,19 @@ def distribution_from_dict(data: Any, where: str) -> ScenarioDistribution:
             raise ConfigError(f"{where}: choose.{path}: not allowed (it sizes the agents' networks)")
         if not values:
             raise ConfigError(f"{where}: choose.{path}: give at least one value")
+    sizes = set()
     for i, variant in enumerate(variants):  # every combination the distribution can draw
         for combo in itertools.product(*choose.values()):
             fields = copy.deepcopy(dict(variant))
             for path, value in zip(choose, combo):
                 _set(fields, path, value)
             try:
-                load_scenario(data["env"], **fields)
+                sizes.add(load_scenario(data["env"], **fields).n_robots)
             except ConfigError as exc:
                 picks = ", ".join(f"{p}={v!r}" for p, v in zip(choose, combo))
                 raise ConfigError(f"{where}: variants[{i}] with {picks}: {exc}") from None
     return ScenarioDistribution(str(data["name"]), str(data["env"]), load_distribution(str(data["structures"])),
-                                variants, choose)
+                                variants, choose, frozenset(sizes))
 
 
 def load_scenario_distribution(name_or_path: str | Path) -> ScenarioDistribution:

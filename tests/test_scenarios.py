@@ -6,25 +6,27 @@ import torch
 
 from arl.envs.config import ConfigError, load_scenario
 from arl.envs.core import BatchCore, MixtureCore
+from arl.envs.generators import parse_spec
 from arl.envs.scenarios import TRAIN_SEEDS, distribution_from_dict, load_scenario_distribution
 from arl.envs.torchrl_env import ConstructionTorchEnv
 
 OBS = {"use_classes": True, "use_deliveries": True}
+LIKE = load_scenario("site10x100", obs=OBS, decision={"n_candidates": 6})
 
 
 def test_draws_are_valid_varied_reproducible_and_keep_to_the_training_seeds():
     dist = load_scenario_distribution("generalist")
-    draws = [dist.sample(np.random.default_rng(i), obs=OBS) for i in range(40)]
-    again = [dist.sample(np.random.default_rng(i), obs=OBS) for i in range(40)]
+    draws = [dist.sample(np.random.default_rng(i), like=LIKE) for i in range(40)]
+    again = [dist.sample(np.random.default_rng(i), like=LIKE) for i in range(40)]
     assert [d.structure for d in draws] == [d.structure for d in again]
     assert len({d.structure.split("/")[0] for d in draws}) >= 5  # structure families
     assert {d.site.depot_supply for d in draws} == {"all", "nearest", "typed"}
     assert {d.site.n_depots for d in draws} == {2, 3, 4}
     assert any(d.fleet.n_heavy for d in draws) and any(d.deliveries.initial < 1 for d in draws)
     for d in draws:
-        seed = int(d.structure.rsplit("seed:", 1)[1])
+        seed = parse_spec(d.structure)[1]["seed"]
         assert TRAIN_SEEDS[0] <= seed < TRAIN_SEEDS[1] and TRAIN_SEEDS[0] <= d.deliveries.seed
-        assert d.n_robots == 10 and d.obs.use_classes and d.obs.use_deliveries
+        assert d.n_robots == 10 and d.obs.use_classes and d.obs.use_deliveries and d.decision.n_candidates == 6
         BatchCore(d)  # lays out: every drawn structure is buildable there
 
 
@@ -40,6 +42,10 @@ def test_bad_distributions_name_the_field():
         distribution_from_dict({"name": "x"}, "d")
     with pytest.raises(ConfigError, match="train.scenarios: 'nope' not found"):
         load_scenario_distribution("nope")
+    teams = distribution_from_dict({**base, "choose": {"n_robots": [10, 12]}}, "d")
+    assert teams.team_sizes == {10, 12}
+    with pytest.raises(ConfigError, match=r"draws teams of \[10, 12\] robots, the agents are built for 10"):
+        MixtureCore(load_scenario("site10x100"), teams)
 
 
 def test_mixture_core_draws_each_sites_scenario_from_its_episode_seed():
@@ -50,7 +56,7 @@ def test_mixture_core_draws_each_sites_scenario_from_its_episode_seed():
     assert tr.observation.shape == (3, 10, core.obs_size) and tr.state.shape == (3, core.state_size)
     names = [s.structure.name for s in core.sites]
     assert len(set(names)) == 3
-    one = BatchCore(dist.sample(np.random.default_rng(12), obs=OBS))
+    one = BatchCore(dist.sample(np.random.default_rng(12), like=cfg))
     ref = one.reset([0], [12])
     assert core.sites[1].structure.name == one.sites[0].structure.name
     assert np.array_equal(tr.observation[1], ref.observation[0]) and np.array_equal(tr.action_mask[1], ref.action_mask[0])

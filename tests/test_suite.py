@@ -4,10 +4,12 @@ command line."""
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from arl.cli import main
 from arl.envs.config import ConfigError
+from arl.envs.generators import parse_spec
 from arl.envs.scenarios import TRAIN_SEEDS
 from arl.envs.site import Site
 from arl.evaluation import Evaluation
@@ -27,13 +29,30 @@ def test_shipped_suites_load_and_the_main_one_has_at_least_eight_scenarios():
     for scenario in unseen.scenarios + load_suite("allocation").scenarios:
         Site(scenario.site)
         if "seed:" in scenario.site.structure:  # a generated test structure: a seed training never draws
-            assert int(scenario.site.structure.rsplit("seed:", 1)[1]) < TRAIN_SEEDS[0]
+            assert parse_spec(scenario.site.structure)[1]["seed"] < TRAIN_SEEDS[0]
     suite = load_suite("allocation")
     assert len(suite.scenarios) >= 8 and suite.scenarios[0].site.name == "paper"
     assert len({s.name for s in suite.scenarios}) == len(suite.scenarios)
     assert all(s.doc for s in suite.scenarios)
     for scenario in suite.scenarios:  # every layout can be built (e.g. the arm reaches every block)
         Site(scenario.site)
+
+
+def test_no_generated_test_structure_is_among_many_training_draws():
+    import hashlib
+
+    from arl.envs.generators import load_distribution
+    from arl.envs.structure import load_structure
+
+    def cells(name):
+        st = load_structure(name)
+        return hashlib.md5(np.ascontiguousarray(st.cells[np.lexsort(st.cells.T)]).tobytes()).hexdigest()
+
+    tests = {cells(s.site.structure): s.name for suite in ("allocation", "unseen") for s in load_suite(suite).scenarios
+             if "seed:" in s.site.structure}
+    dist, rng = load_distribution("train"), np.random.default_rng(0)
+    drawn = {cells(dist.sample(rng, seeds=TRAIN_SEEDS)) for _ in range(4000)}
+    assert not drawn & set(tests), [tests[k] for k in drawn & set(tests)]
 
 
 def test_suite_params_replace_the_methods_defaults(tmp_path, monkeypatch):
@@ -131,6 +150,10 @@ def test_a_learned_method_skips_the_scenarios_of_another_team_size(tmp_path):
     assert [r["method"] for r in data["aggregate"]] == ["greedy", "iql"] and data["aggregate"][0]["scenarios"] == 2
     assert [m["method"] for m in json.loads((out / "small_pair" / "metrics.json").read_text())["methods"]] == ["greedy"]
     assert "left out of the aggregate" in (out / "suite.md").read_text()
+    alone = tmp_path / "alone"  # only the learned method: the skipped scenario has no results at all
+    assert main(["benchmark", "suite=smoke", "algos=[iql]", f"checkpoint={run}/checkpoints/best.pt",
+                 "eval.episodes=1", "eval.progress=false", f"output={alone}"]) == 0
+    assert not (alone / "small_pair").exists() and "small_pair" in json.loads((alone / "suite.json").read_text())["left_out"]
     assert "(PTQ − best) / PTQ" in (out / "suite.md").read_text()
 
 

@@ -1,7 +1,8 @@
 """``cbba``: the Consensus-Based Bundle Algorithm (Choi, Brunet & How, IEEE T-RO 2009), decentralized.
 
 At every decision epoch the robots that take tasks run CBBA among themselves; robots that are busy
-are left out (they are committed to their task and the context does not say when it ends).
+are left out: they are committed to their task (planning for them, from ``free_at`` and
+``free_pos``, is what the centralized ``lookahead`` does).
 
 - **Bundle construction.** Each robot greedily adds to its bundle, up to ``bundle_length`` tasks,
   the task of best marginal score that outbids the winning bid it knows (ties: lower robot index),
@@ -20,12 +21,14 @@ are left out (they are committed to their task and the context does not say when
 
 A robot can only do a task offered in one of its slots and legal under the mask, so only such a
 task may head its path; later tasks may be any task offered to a deciding robot (the lookahead).
-The context does not say which blocks a robot can lift: a robot with empty slots was offered every
-open block it can lift, so its bundle keeps to its offers. A path must fit the battery: the sum of
+Later tasks are only blocks the robot can lift (``payload_limit``, ``block_mass``); a robot with
+empty slots was offered every open block it can lift, so its bundle keeps to its offers. A path
+must fit the battery: the sum of
 its tasks' energies (each with the way to a charger and the reserve, so it errs on the safe side).
 Each robot takes the first task of its path; the others follow the shared battery rule. Solve time
 is measured. Information used (context fields): each deciding robot's ``offers``, ``battery`` and
-the mask, ``estimate`` for its own tasks, the bids it hears, ``comm_dropout``.
+the mask, ``payload_limit``, ``block_mass``, ``estimate`` for its own tasks, the bids it hears,
+``comm_dropout``.
 """
 
 from __future__ import annotations
@@ -237,7 +240,8 @@ class CBBAPolicy(Policy):
         offered = ctx.offers[r]
         heads = {int(np.searchsorted(tasks, t)) for t in offered[ctx.action_mask[r, : ctx.actions.k]]}
         full = (offered >= 0).all()
-        pool = list(range(len(tasks))) if full else sorted(np.searchsorted(tasks, offered[offered >= 0]).tolist())
+        liftable = ctx.block_mass[tasks] <= ctx.payload_limit[r]
+        pool = np.flatnonzero(liftable).tolist() if full else sorted(np.searchsorted(tasks, offered[offered >= 0]).tolist())
         return _Bidder(_Legs(ctx.estimate, r, tasks), pool, heads, float(ctx.battery[r]), self.cfg)
 
     def stats(self) -> dict[str, float]:

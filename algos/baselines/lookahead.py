@@ -49,9 +49,9 @@ from scipy.optimize import linear_sum_assignment
 from ...envs.codes import BlockState, Status
 from ...envs.schema import param
 from ..base import BatteryRuleConfig, DecisionContext, Policy, default_actions, takes_tasks
+from ..errands import CHARGE_ERRAND
 
 _UNREACHABLE = 1e9
-_CHARGE_ERRAND = (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING)
 
 
 @dataclass
@@ -79,7 +79,7 @@ def assignment_problem(ctx: DecisionContext, deciding: np.ndarray, horizon: floa
     offered = np.unique(ctx.offers[deciding][valid])
     robots, tasks, open_at = deciding, offered, np.full(len(offered), now)
     if ctx.estimate is not None:
-        charged = np.isin(ctx.status, _CHARGE_ERRAND)
+        charged = CHARGE_ERRAND[ctx.status]
         battery = np.where(charged, ctx.battery_capacity, ctx.battery)  # battery when it is free
         soon = ~ctx.needs_decision & (ctx.free_at - now < horizon) & (battery >= recharge_below * ctx.battery_capacity)
         robots = np.union1d(deciding, np.flatnonzero(soon))

@@ -27,8 +27,8 @@ scenarios:
     site: {depot_supply: nearest, n_depots: 2}
   terrace:
     env: site10x100
-    doc: gen:terrace/seed:7 with deliveries (25% at the start, batches of 6 about every 20 s)
-    structure: gen:terrace/seed:7
+    doc: gen:terrace/seed:7/nx:12 with deliveries (25% at the start, batches of 6 about every 20 s); nx 12 lies outside the training range (a terrace's seed only splits its steps, so seeds alone do not keep it apart)
+    structure: gen:terrace/seed:7/nx:12
     deliveries: {initial: 0.25, batch: 6, interval: 20.0}
   towers:
     env: site10x100
