@@ -86,16 +86,24 @@ class Evaluation:
     method: str
     rows: list[dict] = field(default_factory=list)
 
+    def censored(self) -> list[float]:
+        """Per episode: TCT, a failed episode counted at its time limit (s)."""
+        return censored_tct([r["tct"] for r in self.rows], [r["success"] for r in self.rows],
+                            [r["time_limit"] for r in self.rows])
+
+    def censored_normalized(self) -> list[float]:
+        """Per episode: censored TCT over the scenario's lower bound."""
+        return [t / r["lower_bound"] for t, r in zip(self.censored(), self.rows)]
+
     def summary(self) -> dict:
         col = lambda k: [r[k] for r in self.rows]  # noqa: E731
         out: dict = {"method": self.method, "episodes": len(self.rows)}
         ok = [r["tct"] for r in self.rows if r["success"]]
-        censored = censored_tct(col("tct"), col("success"), col("time_limit"))
         for name, values in (
             ("tct", ok),
-            ("tct_censored", censored),
+            ("tct_censored", self.censored()),
             ("tct_normalized", [r["tct_normalized"] for r in self.rows if r["success"]]),
-            ("tct_censored_normalized", [t / lb for t, lb in zip(censored, col("lower_bound"))]),
+            ("tct_censored_normalized", self.censored_normalized()),
             ("ec", col("energy")),
             ("conflicts", col("conflicts")),
             ("task_success", col("task_success")),  # NaN (no claims) episodes left out

@@ -34,7 +34,6 @@ from .configs import CONFIG_ROOT
 from .envs.config import ConfigError, SiteConfig, load_scenario
 from .evaluation import Evaluation
 from .registry import algorithm_config
-from .stats import censored_tct
 
 SUITE_DIR = CONFIG_ROOT / "suite"
 CLASSICAL = ("planner", "lookahead", "cbba", "auction", "greedy")  # the best classical method is the best of these
@@ -111,13 +110,6 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
     return Suite(str(data.get("name", label)), str(data.get("doc", "")), tuple(scenarios), params)
 
 
-def _normalized(evaluation: Evaluation) -> np.ndarray:
-    """(episodes,) censored TCT over the lower bound of each episode of one evaluation."""
-    rows = evaluation.rows
-    tct = censored_tct([r["tct"] for r in rows], [r["success"] for r in rows], [r["time_limit"] for r in rows])
-    return np.asarray(tct) / np.asarray([r["lower_bound"] for r in rows])
-
-
 def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT, seed: int = 0) -> list[dict]:
     """Per method (in the order of the first scenario): mean normalized TCT over scenarios with
     its stratified bootstrap 95% CI, mean EC (kJ) with the same CI, SR (%), and its normalized
@@ -131,7 +123,7 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
     draws = {s: rng.integers(len(results[s][0].rows), size=(n_boot, len(results[s][0].rows))) for s in scenarios}
     out = []
     for i, method in enumerate(methods):
-        per = {"tct_norm": {s: _normalized(results[s][i]) for s in scenarios},
+        per = {"tct_norm": {s: np.asarray(results[s][i].censored_normalized()) for s in scenarios},
                "ec": {s: np.asarray([r["energy"] for r in results[s][i].rows]) / 1000 for s in scenarios}}
         row: dict = {"method": method, "scenarios": len(scenarios),
                      "episodes": sum(len(results[s][i].rows) for s in scenarios)}
