@@ -112,8 +112,10 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
 
 def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT, seed: int = 0) -> list[dict]:
     """Per method (in the order of the first scenario): mean normalized TCT over scenarios with
-    its stratified bootstrap 95% CI, mean EC (kJ) with the same CI, SR (%), and its normalized
-    TCT per scenario. Every scenario must hold the same methods."""
+    its stratified bootstrap 95% CI, mean EC (kJ) with the same CI, SR (%), its normalized TCT per
+    scenario and, when a classical method took part, its difference in normalized TCT to the best
+    classical one on the aggregate, with the paired bootstrap 95% CI of that difference. Every
+    scenario must hold the same methods."""
     scenarios = list(results)
     methods = [e.method for e in results[scenarios[0]]]
     for s in scenarios:
@@ -121,7 +123,7 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
             raise ValueError(f"scenario {s!r}: methods {[e.method for e in results[s]]} differ from {methods}")
     rng = np.random.default_rng(seed)
     draws = {s: rng.integers(len(results[s][0].rows), size=(n_boot, len(results[s][0].rows))) for s in scenarios}
-    out = []
+    out, boots = [], {}
     for i, method in enumerate(methods):
         per = {"tct_norm": {s: np.asarray(results[s][i].censored_normalized()) for s in scenarios},
                "ec": {s: np.asarray([r["energy"] for r in results[s][i].rows]) / 1000 for s in scenarios}}
@@ -129,12 +131,21 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
                      "episodes": sum(len(results[s][i].rows) for s in scenarios)}
         for key, values in per.items():
             boot = np.mean([values[s][draws[s]].mean(axis=1) for s in scenarios], axis=0)
+            boots[method, key] = boot
             lo, hi = np.percentile(boot, [2.5, 97.5])
             row.update({f"{key}_mean": float(np.mean([values[s].mean() for s in scenarios])),
                         f"{key}_ci_lo": float(lo), f"{key}_ci_hi": float(hi)})
         row["sr"] = float(np.mean([100 * np.mean([r["success"] for r in results[s][i].rows]) for s in scenarios]))
         row["tct_norm_by_scenario"] = {s: float(per["tct_norm"][s].mean()) for s in scenarios}
         out.append(row)
+    classical = [r for r in out if r["method"] in CLASSICAL]
+    if classical:  # paired: every method played the same episodes, and the draws are shared
+        best = min(classical, key=lambda r: r["tct_norm_mean"])["method"]
+        for row in out:
+            diff = boots[row["method"], "tct_norm"] - boots[best, "tct_norm"]
+            lo, hi = np.percentile(diff, [2.5, 97.5])
+            row.update({"vs_best_classical": best, "vs_best_mean": row["tct_norm_mean"] - out[methods.index(best)]["tct_norm_mean"],
+                        "vs_best_ci_lo": float(lo), "vs_best_ci_hi": float(hi)})
     return out
 
 
@@ -171,12 +182,14 @@ def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows:
         best = f"{lev['best_tct']:.1f} ({lev['best_classical']})" if lev["best_classical"] else "n/a"
         lines.append(f"| {name} | {lev['lower_bound']:.1f} | {lev['ptq']:.1f} | {best} "
                      f"| {100 * lev['ptq_gap']:.1f}% | {100 * lev['bound_gap']:.1f}% |")
-    lines += ["", "| method | norm. TCT [95% CI] | EC (kJ) [95% CI] | SR (%) | " + " | ".join(names) + " |",
-              "|---" * (4 + len(names)) + "|"]
+    best = rows[0].get("vs_best_classical") if rows else None
+    lines += ["", f"| method | norm. TCT [95% CI] | − {best or 'best classical'} [paired 95% CI] | EC (kJ) [95% CI] | SR (%) | "
+              + " | ".join(names) + " |", "|---" * (5 + len(names)) + "|"]
     for r in rows:
         per = " | ".join(f"{r['tct_norm_by_scenario'][s]:.3f}" for s in names)
+        diff = f"{r['vs_best_mean']:+.3f} [{r['vs_best_ci_lo']:+.3f}, {r['vs_best_ci_hi']:+.3f}]" if best else "n/a"
         lines.append(f"| {r['method']} | {r['tct_norm_mean']:.3f} [{r['tct_norm_ci_lo']:.3f}, {r['tct_norm_ci_hi']:.3f}] "
-                     f"| {r['ec_mean']:.1f} [{r['ec_ci_lo']:.1f}, {r['ec_ci_hi']:.1f}] | {r['sr']:.1f} | {per} |")
+                     f"| {diff} | {r['ec_mean']:.1f} [{r['ec_ci_lo']:.1f}, {r['ec_ci_hi']:.1f}] | {r['sr']:.1f} | {per} |")
     return "\n".join(lines)
 
 

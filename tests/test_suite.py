@@ -110,8 +110,26 @@ def test_aggregate_weighs_scenarios_equally_and_its_ci_covers_the_mean():
     assert x["tct_norm_ci_lo"] >= (1.1 + 4.0) / 2 - 1e-9 and x["tct_norm_ci_hi"] <= (1.3 + 4.0) / 2 + 1e-9
     assert rows["y"]["tct_norm_ci_lo"] == rows["y"]["tct_norm_ci_hi"]  # no spread, no interval
     assert x["ec_mean"] == pytest.approx(50.0)
+    assert "vs_best_classical" not in x  # x and y are not classical methods
+
+
+def test_aggregate_gives_the_paired_difference_to_the_best_classical_method():
+    results = {"a": [_evaluation("greedy", [150.0, 160.0, 170.0]), _evaluation("iql", [140.0, 150.0, 160.0]),
+                     _evaluation("ptq", [200.0, 210.0, 230.0])]}
+    rows = {r["method"]: r for r in aggregate(results, n_boot=500)}
+    assert rows["iql"]["vs_best_classical"] == "greedy"  # ptq is the reference rule, not a classical optimizer
+    assert rows["iql"]["vs_best_mean"] == pytest.approx(-0.1)
+    assert rows["iql"]["vs_best_ci_lo"] == pytest.approx(-0.1) == pytest.approx(rows["iql"]["vs_best_ci_hi"])  # paired: no spread
+    assert rows["greedy"]["vs_best_mean"] == 0.0 and rows["ptq"]["vs_best_ci_lo"] > 0.3
+
+
+def test_aggregate_refuses_scenarios_with_other_methods():
+    results = {
+        "a": [_evaluation("x", [110.0, 130.0]), _evaluation("y", [150.0, 150.0])],
+        "b": [_evaluation("x", [200.0] * 6, bound=50.0)],
+    }
     with pytest.raises(ValueError, match="differ"):
-        aggregate({"a": results["a"], "b": results["b"][:1]})
+        aggregate(results)
 
 
 def test_leverage_compares_ptq_with_the_best_classical_method():
