@@ -29,6 +29,7 @@ class BatteryRuleConfig:
     """The battery rule every rule-based baseline shares (their configs extend this one)."""
 
     recharge_below: float = param(0.2, ge=0.0, le=1.0)  # go recharge below this battery share
+    recharge_when_idle: bool = True  # with no task offered at all (none open, or none in stock), top up the battery; false: wait
 
 
 class Estimates(NamedTuple):
@@ -148,24 +149,26 @@ class Policy(ABC):
         return {}
 
 
-def default_actions(ctx: DecisionContext, recharge_below: float) -> np.ndarray:
+def default_actions(ctx: DecisionContext, rule: BatteryRuleConfig) -> np.ndarray:
     """Every robot's action when it takes no task: ``continue`` when busy; for a deciding robot,
-    ``recharge`` when its battery is below ``recharge_below`` of capacity or no slot is valid,
-    else ``wait`` (falling back to whichever of the two is legal)."""
+    ``recharge`` when its battery is below ``rule.recharge_below`` of capacity, when some slot is
+    offered but none is valid (the battery cannot cover it), or when nothing is offered and
+    ``rule.recharge_when_idle``; else ``wait`` (falling back to whichever of the two is legal)."""
     act, mask = ctx.actions, ctx.action_mask
     actions = np.full(ctx.n_robots, act.cont, dtype=np.int64)
-    low = ctx.battery < recharge_below * ctx.battery_capacity
+    low = ctx.battery < rule.recharge_below * ctx.battery_capacity
     no_task = ~mask[:, : act.k].any(axis=1)
-    want_charge = (low | no_task) & mask[:, act.recharge]
+    offered = (ctx.offers >= 0).any(axis=1)
+    want_charge = (low | (no_task & (offered | rule.recharge_when_idle))) & mask[:, act.recharge]
     choice = np.where(want_charge | ~mask[:, act.wait], act.recharge, act.wait)
     actions[ctx.needs_decision] = choice[ctx.needs_decision]
     return actions
 
 
-def takes_tasks(ctx: DecisionContext, recharge_below: float) -> np.ndarray:
+def takes_tasks(ctx: DecisionContext, rule: BatteryRuleConfig) -> np.ndarray:
     """Deciding robots that should be given a task: some slot is valid and the battery is fine."""
     act, mask = ctx.actions, ctx.action_mask
-    low = ctx.battery < recharge_below * ctx.battery_capacity
+    low = ctx.battery < rule.recharge_below * ctx.battery_capacity
     return ctx.needs_decision & mask[:, : act.k].any(axis=1) & ~(low & mask[:, act.recharge])
 
 

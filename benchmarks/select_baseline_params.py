@@ -1,7 +1,8 @@
 """Choose every classical baseline's parameters on the suite's selection seeds, the same way for all.
 
 For each method: first its own parameter over the grid below (the shared battery rule at its
-default), then ``recharge_below`` over {0.05, 0.1, 0.2, 0.3} at the best of those. The score is the
+default), then ``recharge_below`` over {0.05, 0.1, 0.2, 0.3} at the best of those, then
+``recharge_when_idle`` (top up the battery when nothing is offered, or wait). The score is the
 suite's aggregate normalized TCT (mean over scenarios of censored TCT / lower bound) on the
 selection seeds (``--seed``, default 5000), which no reported result uses: the suite's tables use
 ``eval.seed`` 0. Ties keep the earlier (default-side) value. Writes ``selection.json`` (every
@@ -32,7 +33,7 @@ GRIDS: dict[str, dict[str, list]] = {
     "lookahead": {"horizon": [0.0, 10.0, 20.0, 40.0]},
     "cbba": {"bundle_length": [1, 2, 3, 5]},
 }
-RECHARGE = [0.2, 0.1, 0.3, 0.05]  # the default first
+RULE = {"recharge_below": [0.2, 0.1, 0.3, 0.05], "recharge_when_idle": [True, False]}  # the shared battery rule; defaults first
 
 
 def score(suite, method: str, params: dict, episodes: int, seed: int) -> float:
@@ -47,7 +48,7 @@ def score(suite, method: str, params: dict, episodes: int, seed: int) -> float:
 def select(suite, method: str, episodes: int, seed: int, log: list) -> dict:
     """The chosen parameters of ``method`` (coordinate search, see the module docstring)."""
     best: dict = {}
-    grid = [(k, v) for k, values in GRIDS[method].items() for v in values] + [("recharge_below", v) for v in RECHARGE]
+    grid = [(k, v) for k, values in {**GRIDS[method], **RULE}.items() for v in values]
     for key in dict.fromkeys(k for k, _ in grid):
         scores = []
         for value in [v for k, v in grid if k == key]:

@@ -57,3 +57,24 @@ def test_ptq_takes_tasks_in_priority_order():
     actions = policy.act(decision_context(core.site, tr))
     taken = sorted(int(core.site.state.offers[r, a]) for r, a in enumerate(actions) if a < core.site.k)
     assert taken == list(range(len(taken))), taken
+
+
+def test_battery_rule_waits_instead_of_recharging_when_nothing_is_offered_if_told():
+    from arl.algos.base import BatteryRuleConfig, DecisionContext, default_actions
+    from arl.envs.codes import ActionLayout
+
+    act = ActionLayout(2)
+    mask = np.zeros((3, act.n), dtype=bool)
+    mask[:, [act.wait, act.recharge]] = True  # no valid slot for anyone
+    ro = lambda x: np.asarray(x)  # noqa: E731
+    ctx = DecisionContext(
+        n_robots=3, actions=act, time=0.0, comm_dropout=0.0, observation=ro(np.zeros((3, 1))), action_mask=mask,
+        needs_decision=ro([True, True, True]), status=ro([0, 0, 0]), pos=ro(np.zeros((3, 2))),
+        battery=ro([900.0, 900.0, 100.0]), battery_capacity=ro([1000.0] * 3),
+        offers=ro([[-1, -1], [4, -1], [-1, -1]]),  # robot 1 is offered a task its battery cannot cover
+        offer_eta=ro(np.zeros((3, 2))), offer_valid=ro(np.zeros((3, 2), dtype=bool)), block_state=ro([1] * 5),
+        task_queue=ro([4]), task=ro([-1] * 3), payload_limit=ro([5.0] * 3), block_mass=ro([5.0] * 5),
+        block_support=ro([-1] * 5), free_at=ro([0.0] * 3), free_pos=ro(np.zeros((3, 2))),
+    )
+    assert default_actions(ctx, BatteryRuleConfig()).tolist() == [act.recharge] * 3
+    assert default_actions(ctx, BatteryRuleConfig(recharge_when_idle=False)).tolist() == [act.wait, act.recharge, act.recharge]

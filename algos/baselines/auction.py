@@ -33,8 +33,8 @@ class AuctionPolicy(Policy):
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
         n_slots = ctx.actions.k
-        actions = default_actions(ctx, self.cfg.recharge_below)
-        bidders = set(np.flatnonzero(takes_tasks(ctx, self.cfg.recharge_below)).tolist())
+        actions = default_actions(ctx, self.cfg)
+        bidders = set(np.flatnonzero(takes_tasks(ctx, self.cfg)).tolist())
         eta = np.where(ctx.action_mask[:, :n_slots], ctx.offer_eta, np.inf)
         sold: set[int] = set()
         while bidders:

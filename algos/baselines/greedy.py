@@ -24,8 +24,8 @@ class GreedyPolicy(Policy):
         self.cfg = cfg or GreedyConfig()
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        actions = default_actions(ctx, self.cfg.recharge_below)
+        actions = default_actions(ctx, self.cfg)
         eta = np.where(ctx.action_mask[:, : ctx.actions.k], ctx.offer_eta, np.inf)
-        take = takes_tasks(ctx, self.cfg.recharge_below)
+        take = takes_tasks(ctx, self.cfg)
         actions[take] = eta[take].argmin(axis=1)
         return actions

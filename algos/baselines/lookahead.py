@@ -124,10 +124,10 @@ class LookaheadPolicy(Policy):
         self.waits = self.forced = 0
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        actions = default_actions(ctx, self.cfg.recharge_below)
+        actions = default_actions(ctx, self.cfg)
         for r in [r for r in self.waiting_since if ctx.status[r] not in (Status.IDLE, Status.WAITING)]:
             del self.waiting_since[r]
-        deciding = np.flatnonzero(takes_tasks(ctx, self.cfg.recharge_below))
+        deciding = np.flatnonzero(takes_tasks(ctx, self.cfg))
         if not deciding.size:
             return actions
         if ctx.time - self.last_plan < self.cfg.replan_interval:

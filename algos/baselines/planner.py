@@ -42,8 +42,8 @@ class PlannerPolicy(Policy):
         self.solve_s: list[float] = []
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        actions = default_actions(ctx, self.cfg.recharge_below)
-        robots = np.flatnonzero(takes_tasks(ctx, self.cfg.recharge_below))
+        actions = default_actions(ctx, self.cfg)
+        robots = np.flatnonzero(takes_tasks(ctx, self.cfg))
         if not robots.size:
             return actions
         if ctx.time - self.last_plan < self.cfg.replan_interval:

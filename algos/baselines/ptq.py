@@ -27,11 +27,11 @@ class PTQPolicy(Policy):
         self.cfg = cfg or PTQConfig()
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        actions = default_actions(ctx, self.cfg.recharge_below)
+        actions = default_actions(ctx, self.cfg)
         place = np.empty(len(ctx.block_state), dtype=np.int64)  # queue position of each open block
         place[ctx.task_queue] = np.arange(len(ctx.task_queue))
         taken: set[int] = set()
-        for r in np.flatnonzero(takes_tasks(ctx, self.cfg.recharge_below)):
+        for r in np.flatnonzero(takes_tasks(ctx, self.cfg)):
             valid = np.flatnonzero(ctx.action_mask[r, : ctx.actions.k])
             free = [k for k in valid if int(ctx.offers[r, k]) not in taken]
             if not free:
