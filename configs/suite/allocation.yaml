@@ -58,9 +58,9 @@ scenarios:
 # scenario) by benchmarks/select_baseline_params.py, the same search for every method:
 # results/baseline_params/selection.md. Reported results use other seeds (eval.seed 0).
 params:
-  ptq: {recharge_below: 0.2}
-  greedy: {recharge_below: 0.1}
-  auction: {recharge_below: 0.1}
-  planner: {replan_interval: 0.0, recharge_below: 0.1}
-  lookahead: {horizon: 10.0, recharge_below: 0.1}
-  cbba: {bundle_length: 2, recharge_below: 0.1}
+  ptq: {recharge_below: 0.2, recharge_when_idle: true}
+  greedy: {recharge_below: 0.1, recharge_when_idle: false}
+  auction: {recharge_below: 0.1, recharge_when_idle: true}
+  planner: {replan_interval: 0.0, recharge_below: 0.1, recharge_when_idle: true}
+  lookahead: {horizon: 10.0, recharge_below: 0.1, recharge_when_idle: false}
+  cbba: {bundle_length: 2, recharge_below: 0.1, recharge_when_idle: false}
