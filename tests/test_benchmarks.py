@@ -41,3 +41,25 @@ def test_side_by_side_summary_reads_the_recorded_run():
     assert res.returncode == 0, res.stderr[-2000:]
     ratios = {line.split()[1]: float(line.split()[-1]) for line in res.stdout.splitlines()}
     assert ratios["frames_per_s"] >= 2.0 and ratios["site_steps_per_s"] >= 2.0
+
+
+def test_select_baseline_params_and_generalist_gap_run_on_the_smoke_suite(tmp_path):
+    out = tmp_path / "sel"
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "select_baseline_params.py"), "--suite", "smoke",
+                          "--episodes", "1", "--methods", "ptq,planner", "--output", str(out)],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    data = json.loads((out / "selection.json").read_text())
+    assert set(data["chosen"]) == {"ptq", "planner"} and set(data["chosen"]["planner"]) == {
+        "replan_interval", "recharge_below", "recharge_when_idle"}
+    assert len([r for r in data["runs"] if r["method"] == "planner"]) == 3 + 4 + 2
+
+    from arl.cli import main
+
+    suite = tmp_path / "suite"
+    assert main(["benchmark", "suite=smoke", "algos=[ptq,greedy,random]", "eval.episodes=2", "eval.progress=false",
+                 f"output={suite}"]) == 0
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "generalist_gap.py"), str(suite), "--method", "random"],
+                         capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "| small_pair |" in res.stdout and "Goal:" in res.stdout and (suite / "gap_random.md").exists()
