@@ -327,9 +327,10 @@ def run_train(job: Job) -> None:
         for logger in trainer.loggers:
             if hasattr(logger, "experiment") and hasattr(logger.experiment, "finish"):
                 logger.experiment.finish()
-        training_curves(job.output, job.output / "curves.png", title=f"{name} on {job.site.name}")
+        where = f"scenario distribution {job.train.scenarios}" if job.train.scenarios else job.site.name
+        training_curves(job.output, job.output / "curves.png", title=f"{name} on {where}")
     print(
-        f"{name} on {job.site.name}: {state.iteration} iterations, {state.frames} frames, {state.wall_s:.0f} s; "
+        f"{name} on {where}: {state.iteration} iterations, {state.frames} frames, {state.wall_s:.0f} s; "
         f"best evaluation {'normalized censored TCT' if job.train.scenarios else 'censored TCT'} {state.best_score:.3g}; "
         f"checkpoints in {job.output / 'checkpoints'}"
     )

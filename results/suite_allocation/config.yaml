@@ -76,6 +76,7 @@ env:
     time_limit_factor: 3.0
 algo:
   recharge_below: 0.2
+  recharge_when_idle: true
   name: ptq
 failures:
   downtime_fraction: 0.0
@@ -173,19 +174,25 @@ suite:
   params:
     ptq:
       recharge_below: 0.2
+      recharge_when_idle: true
     greedy:
       recharge_below: 0.1
+      recharge_when_idle: false
     auction:
       recharge_below: 0.1
+      recharge_when_idle: true
     planner:
       replan_interval: 0.0
       recharge_below: 0.1
+      recharge_when_idle: true
     lookahead:
       horizon: 10.0
       recharge_below: 0.1
+      recharge_when_idle: false
     cbba:
       bundle_length: 2
       recharge_below: 0.1
+      recharge_when_idle: false
 reward:
   name: hierarchical
   terms:
