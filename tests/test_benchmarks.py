@@ -63,3 +63,13 @@ def test_select_baseline_params_and_generalist_gap_run_on_the_smoke_suite(tmp_pa
                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "| small_pair |" in res.stdout and "Goal:" in res.stdout and (suite / "gap_random.md").exists()
+
+
+def test_status_occupancy_runs_on_the_smoke_suite(tmp_path):
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "status_occupancy.py"), "--suite", "smoke",
+                          "--scenarios", "small", "--methods", "greedy,ptq", "--episodes", "1"],
+                         capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    rows = json.loads(res.stdout.strip().splitlines()[-1])
+    assert set(rows) == {"small/greedy", "small/ptq"}
+    assert abs(sum(rows["small/greedy"]["status_share"].values()) - 1) < 1e-3
