@@ -89,8 +89,8 @@ class DecisionContext:
     payload_limit: np.ndarray  # (n,) heaviest block each robot can carry (kg)
     block_mass: np.ndarray  # (n_blocks,) (kg)
     block_support: np.ndarray  # (n_blocks,) int: the block each one rests on, -1 on the ground
-    free_at: np.ndarray  # (n,) when each robot is next free to take a task (s): now if deciding, inf if down (algos.errands)
-    free_pos: np.ndarray  # (n, 2) where it will be then (m): its task's placing pose, its charger, or where it is
+    free_at: np.ndarray | None  # (n,) when each robot is next free to take a task (s): now if deciding, inf if down (algos.errands); None unless asked for
+    free_pos: np.ndarray | None  # (n, 2) where it will be then (m): its task's placing pose, its charger, or where it is; None unless asked for
     estimate: TaskEstimator | None = None  # estimates for any robot, task and start (None in hand-made contexts)
 
 
@@ -100,10 +100,12 @@ def _frozen(x: np.ndarray) -> np.ndarray:
     return out
 
 
-def decision_context(site: Site, tr: Transition) -> DecisionContext:
-    """The read-only context of ``site`` after the reset or step that returned ``tr``."""
+def decision_context(site: Site, tr: Transition, errands: bool = True) -> DecisionContext:
+    """The read-only context of ``site`` after the reset or step that returned ``tr``; with
+    ``errands`` false it leaves out ``free_at`` and ``free_pos`` (None), which cost a quarter of
+    an env step to estimate and only methods that declare ``Policy.needs_errands`` read."""
     st = site.state
-    free_at, free_pos = free_times(site)
+    free_at, free_pos = free_times(site) if errands else (None, None)
     return DecisionContext(
         n_robots=site.n,
         actions=site.actions,
@@ -125,8 +127,8 @@ def decision_context(site: Site, tr: Transition) -> DecisionContext:
         payload_limit=_frozen(st.payload_limit),
         block_mass=_frozen(st.block_mass),
         block_support=_frozen(site.structure.support),
-        free_at=_frozen(free_at),
-        free_pos=_frozen(free_pos),
+        free_at=None if free_at is None else _frozen(free_at),
+        free_pos=None if free_pos is None else _frozen(free_pos),
         estimate=TaskEstimator(site),
     )
 
@@ -136,6 +138,7 @@ class Policy(ABC):
 
     learns: bool = False  # trained from experience (needs a checkpoint to evaluate)
     needs_state: bool = False  # uses the global state (centralized)
+    needs_errands: bool = False  # reads ctx.free_at / ctx.free_pos (the harness computes them only for such methods)
 
     def reset(self, seed: int) -> None:
         """Called at the start of every episode with the policy's seed for it."""

@@ -350,7 +350,7 @@ def run_job(job: Job) -> None:
         policy = make_policy(name, params, job.checkpoint, job.site)
         core = EnvCore(job.site)
         policy.reset(job.seed)
-        frames = write_episode_gif(core, lambda tr: policy.act(decision_context(core.site, tr)), job.output, seed=job.seed)
+        frames = write_episode_gif(core, lambda tr: policy.act(decision_context(core.site, tr, policy.needs_errands)), job.output, seed=job.seed)
         print(f"wrote {job.output} ({frames} frames, {name} on {job.site.name})")
         return
     job.output.mkdir(parents=True, exist_ok=True)

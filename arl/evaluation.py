@@ -133,7 +133,7 @@ def run_episode(core: EnvCore, policy: Policy, seed: int) -> dict:
     policy.reset(policy_seed(seed))
     act_s, decisions = 0.0, 0
     while not (tr.terminated or tr.truncated):
-        ctx = decision_context(core.site, tr)
+        ctx = decision_context(core.site, tr, policy.needs_errands)
         start = time.perf_counter()
         actions = policy.act(ctx)
         act_s += time.perf_counter() - start

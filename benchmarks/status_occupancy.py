@@ -36,7 +36,7 @@ def occupancy(site: SiteConfig, policy: Policy, episodes: int) -> dict:
         tr = core.reset(seed)
         policy.reset(policy_seed(seed))
         while not (tr.terminated or tr.truncated):
-            ctx = decision_context(core.site, tr)
+            ctx = decision_context(core.site, tr, policy.needs_errands)
             actions = policy.act(ctx)
             recharges += int((actions[ctx.needs_decision] == ctx.actions.recharge).sum())
             status, start = core.site.state.status.copy(), core.site.time

@@ -179,6 +179,20 @@ def test_context_estimator_gives_the_offers_figures_from_any_start_and_is_a_snap
 
 
 @pytest.mark.parametrize("name", BASELINES)
+def test_a_baseline_that_does_not_declare_needs_errands_acts_without_them(name):
+    core, tr, _ = _context()
+    policy = make_policy(name)
+    policy.reset(1)
+    ctx = decision_context(core.site, tr, policy.needs_errands)
+    assert (ctx.free_at is None) == (not policy.needs_errands) == (name != "lookahead")
+    for _ in range(20):
+        actions = policy.act(ctx)
+        assert ctx.action_mask[np.arange(ctx.n_robots), actions].all()
+        tr = core.step(actions)
+        ctx = decision_context(core.site, tr, policy.needs_errands)
+
+
+@pytest.mark.parametrize("name", BASELINES)
 def test_every_baseline_acts_from_the_context_alone(name):
     core, _, ctx = _context()
     policy = make_policy(name)

@@ -111,6 +111,7 @@ def assignment_problem(ctx: DecisionContext, deciding: np.ndarray, horizon: floa
 
 class LookaheadPolicy(Policy):
     needs_state = True
+    needs_errands = True
 
     def __init__(self, cfg: LookaheadConfig | None = None) -> None:
         self.cfg = cfg or LookaheadConfig()
