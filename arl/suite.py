@@ -30,12 +30,11 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import yaml
 
-from .configs import CONFIG_ROOT
+from .configs import config_file, shipped
 from .envs.config import ConfigError, SiteConfig, load_scenario
 from .evaluation import Evaluation
 from .registry import algorithm_config
 
-SUITE_DIR = CONFIG_ROOT / "suite"
 CLASSICAL = ("planner", "lookahead", "cbba", "auction", "greedy")  # the best classical method is the best of these
 N_BOOT = 10_000  # bootstrap resamples of the aggregate's CI
 
@@ -57,16 +56,14 @@ class Suite:
 
 def suite_names() -> list[str]:
     """Names of the suites shipped in ``configs/suite/``."""
-    return sorted(p.stem for p in SUITE_DIR.glob("*.yaml"))
+    return shipped("suite")
 
 
 def _suite_path(name_or_path: str | Path) -> Path:
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = SUITE_DIR / f"{name_or_path}.yaml"
-        if not path.exists():
-            raise ConfigError(f"suite: {str(name_or_path)!r} unknown (allowed: {', '.join(suite_names())}, or a .yaml path)")
+    path = config_file(name_or_path, "suite")
     if not path.exists():
+        if Path(name_or_path).suffix not in (".yaml", ".yml"):
+            raise ConfigError(f"suite: {str(name_or_path)!r} unknown (allowed: {', '.join(suite_names())}, or a .yaml path)")
         raise ConfigError(f"suite: file {path} not found")
     return path
 

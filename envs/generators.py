@@ -27,11 +27,10 @@ from typing import Any, Callable, Mapping
 import numpy as np
 import yaml
 
-from ..configs import CONFIG_ROOT
+from ..configs import config_file, shipped
 
 SPEC_PREFIX = "gen:"
 MAX_DEPTH = 3  # deepest column (cells in from the footprint's edge) a seeded family keeps
-DISTRIBUTION_DIR = CONFIG_ROOT / "structure_distribution"
 
 
 class StructureError(ValueError):
@@ -336,10 +335,8 @@ def distribution_from_dict(data: Any, where: str) -> StructureDistribution:
 
 def load_distribution(name_or_path: str | Path) -> StructureDistribution:
     """A shipped distribution (``configs/structure_distribution/NAME.yaml``) or a YAML path."""
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = DISTRIBUTION_DIR / f"{name_or_path}.yaml"
+    path = config_file(name_or_path, "structure_distribution")
     if not path.exists():
-        shipped = ", ".join(sorted(p.stem for p in DISTRIBUTION_DIR.glob("*.yaml")))
-        raise StructureError(f"structure distribution {str(name_or_path)!r} not found (shipped: {shipped})")
+        names = ", ".join(shipped("structure_distribution"))
+        raise StructureError(f"structure distribution {str(name_or_path)!r} not found (shipped: {names})")
     return distribution_from_dict(yaml.safe_load(path.read_text()), str(path))

@@ -25,11 +25,10 @@ from typing import Any, Mapping
 import numpy as np
 import yaml
 
-from ..configs import CONFIG_ROOT
+from ..configs import config_file, shipped
 from .config import ConfigError, SiteConfig, config_to_dict, load_scenario
 from .generators import StructureDistribution, load_distribution
 
-DISTRIBUTION_DIR = CONFIG_ROOT / "scenario_distribution"
 TRAIN_SEEDS = (1000, 2**31)  # generator and schedule seeds of training draws: [lo, hi)
 _FIXED = ("obs", "decision")  # sections that size the networks: never drawn
 
@@ -104,10 +103,7 @@ def distribution_from_dict(data: Any, where: str) -> ScenarioDistribution:
 
 def load_scenario_distribution(name_or_path: str | Path) -> ScenarioDistribution:
     """A shipped distribution (``configs/scenario_distribution/NAME.yaml``) or a YAML path."""
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = DISTRIBUTION_DIR / f"{name_or_path}.yaml"
+    path = config_file(name_or_path, "scenario_distribution")
     if not path.exists():
-        shipped = ", ".join(sorted(p.stem for p in DISTRIBUTION_DIR.glob("*.yaml")))
-        raise ConfigError(f"train.scenarios: {str(name_or_path)!r} not found (shipped: {shipped})")
+        raise ConfigError(f"train.scenarios: {str(name_or_path)!r} not found (shipped: {', '.join(shipped('scenario_distribution'))})")
     return distribution_from_dict(yaml.safe_load(path.read_text()), str(path))
