@@ -32,7 +32,7 @@ from omegaconf.errors import OmegaConfBaseException
 from torchrl.record.loggers import CSVLogger
 
 from .algos.base import decision_context
-from .configs import CONFIG_ROOT
+from .configs import CONFIG_ROOT, shipped
 from .envs.config import ConfigError, FaultConfig, SiteConfig, load_scenario
 from .envs.core import EnvCore
 from .envs.render import write_episode_gif
@@ -94,10 +94,6 @@ class Job:
     reward_terms: dict[str, Any] | None = None
     suite: Suite | None = None
     skip: dict[str, str] = field(default_factory=dict)  # suite scenario -> why the learned method cannot play it
-
-
-def _group_options(group: str) -> list[str]:
-    return sorted(p.stem for p in (CONFIG_ROOT / group).glob("*.yaml"))
 
 
 def _algo_params(cfg: DictConfig, name: str) -> dict[str, Any]:
@@ -421,9 +417,9 @@ def _rewrite_structure_paths(overrides: list[str]) -> list[str]:
 def _check_group_choice(overrides: list[str]) -> None:
     for o in overrides:
         key, _, value = o.partition("=")
-        if key in GROUPS and value not in _group_options(key):
+        if key in GROUPS and value not in shipped(key):
             tail = f"; or a path to a .yaml file, or {SPEC_PREFIX}FAMILY/NAME:VALUE/..." if key == "structure" else ""
-            raise UsageError(f"{key}: {value!r} unknown (allowed: {', '.join(_group_options(key))}{tail})")
+            raise UsageError(f"{key}: {value!r} unknown (allowed: {', '.join(shipped(key))}{tail})")
 
 
 def _compose(overrides: list[str]) -> DictConfig:

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from ..configs import CONFIG_ROOT
+from ..configs import CONFIG_ROOT, shipped
 from .schema import ConfigError, apply, build, param, section, validate
 
 __all__ = ["ConfigError", "SiteConfig", "config_to_dict", "load_scenario", "scenario_names", "validate"]
@@ -161,7 +161,7 @@ class SiteConfig:
 
 def scenario_names() -> list[str]:
     """Names of the scenarios shipped in ``configs/env/``."""
-    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
+    return shipped("env")
 
 
 def load_scenario(name_or_config: str | Path | Mapping[str, Any] | SiteConfig, **overrides: Any) -> SiteConfig:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..configs import CONFIG_ROOT
+from ..configs import CONFIG_ROOT, shipped
 from .generators import SPEC_PREFIX, StructureError, canonical, generate, parse_spec
 
 STRUCTURE_DIR = CONFIG_ROOT / "structure"
@@ -156,7 +156,7 @@ def resolve_structure_path(name_or_path: str | Path) -> Path:
 
 def shipped_structures() -> list[str]:
     """Names of the structures in ``configs/structure/``."""
-    return sorted(p.stem for p in STRUCTURE_DIR.glob("*.yaml"))
+    return shipped("structure")
 
 
 def load_structure(name_or_path: str | Path) -> Structure:
