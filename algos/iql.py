@@ -23,7 +23,9 @@ from torchrl.data import TensorDictReplayBuffer
 from torchrl.modules import MultiAgentMLP, QValueModule
 from torchrl.objectives import DQNLoss, HardUpdate, LossModule, SoftUpdate, ValueEstimators
 
-from ..envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSERVATION, AGENT_REWARD, AGENT_TERMINATED, GROUP
+from ..envs.codes import Event
+from ..envs.keys import (AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSERVATION, AGENT_PRESENT, AGENT_REWARD,
+                         AGENT_TERMINATED, GROUP, event_key)
 from ..envs.schema import ConfigError, param
 from .collection import EGreedy, collection_policy
 from .learner import EnvDims, Learner, TrainingError
@@ -39,7 +41,8 @@ class IQLConfig:
     depth: int = param(2, ge=1, le=8)  # hidden layers
     num_cells: int = param(128, ge=4, le=4096)  # units per hidden layer
     lr: float = param(1e-3, ge=1e-7, le=1.0)  # Adam learning rate
-    gamma: float = param(0.95, ge=0.0, le=1.0)  # discount per decision epoch
+    gamma: float = param(0.95, ge=0.0, le=1.0)  # discount per decision epoch, or per simulated second (discounting: time)
+    discounting: str = param("epoch", choices=("epoch", "time"))  # epoch: gamma per step | time: gamma ** (step's seconds), the semi-MDP discount
     double_dqn: bool = True  # select the next action with the online network
     target_update: str = param("soft", choices=("soft", "hard"))  # soft | hard target updates
     tau: float = param(0.01, ge=0.0, le=1.0)  # soft target update rate
@@ -51,6 +54,22 @@ class IQLConfig:
     buffer_size: int = param(50_000, ge=1, le=10**9)  # replay capacity
     updates_per_batch: int = param(8, ge=1, le=10**6)  # updates per collected batch
     max_grad_norm: float = param(10.0, ge=0.0, le=1e9)  # gradient clipping
+
+
+class SharedMLP(nn.Module):
+    """The forward of a shared-parameter ``MultiAgentMLP`` on inputs ``(..., any n_agents, n_obs)``:
+    every robot's row through the one network (``MultiAgentMLP`` insists on the team size it was
+    built with, which a shared network does not depend on)."""
+
+    def __init__(self, net: MultiAgentMLP) -> None:
+        if not net.share_params or net.centralized:
+            raise ValueError(f"SharedMLP: needs a shared, decentralized MultiAgentMLP, got {net}")
+        super().__init__()
+        self.net = net
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        with self.net.params.to_module(self.net._empty_net, preserve_module_state=False):
+            return self.net._empty_net(x)
 
 
 def build_qnet(cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int) -> TensorDictModule:
@@ -73,6 +92,10 @@ class ValueLearner(Learner):
 
     def __init__(self, cfg: IQLConfig, dims: EnvDims) -> None:
         self.cfg = cfg
+        if dims.padded and not (cfg.share_params and not self.team_reward):
+            raise ConfigError("train.scenarios: draws several team sizes, which only a learner with one shared network and "
+                              f"per-robot rewards trains on (iql_shared); this one has "
+                              f"{'a team reward' if self.team_reward else 'one network per robot'}")
         self.qnet = build_qnet(cfg, dims.n_agents, dims.n_obs, dims.n_actions)
         action_spec = dims.action_spec
         self.policy = TensorDictSequential(
@@ -95,6 +118,10 @@ class ValueLearner(Learner):
         self.explore = TensorDictSequential(self.policy, self.exploration)
         self.loss = self.make_loss(action_spec[AGENT_ACTION], dims.n_agents, dims.state_size)
         self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
+        if cfg.discounting == "time":
+            self.loss.value_estimator.set_keys(steps_to_next_obs=self.elapsed_key())
+        if dims.padded:  # absent agent slots are no robot's transitions
+            self.loss.loss_mask_key = AGENT_PRESENT
         if cfg.target_update == "soft":
             self.target = SoftUpdate(self.loss, tau=cfg.tau)
         else:
@@ -106,6 +133,11 @@ class ValueLearner(Learner):
 
     def make_loss(self, action_spec, n_agents: int, state_size: int) -> LossModule:
         raise NotImplementedError
+
+    def elapsed_key(self) -> tuple[str, ...]:
+        """Where a transition's simulated seconds lie, shaped like the loss's reward: the
+        exponent of ``gamma`` under ``discounting: time``."""
+        return ("next", *event_key(Event.ELAPSED))
 
     # ------------------------------------------------------------------ Learner
     @property
@@ -144,7 +176,10 @@ class ValueLearner(Learner):
         return {"train/epsilon": float(self.exploration.eps)}
 
     def actor(self) -> nn.Module:
-        return self.qnet.module
+        """The Q-network; a shared one as :class:`SharedMLP`, which runs on any team (the trainer
+        evaluates an agent trained over several team sizes on each)."""
+        net = self.qnet.module
+        return SharedMLP(net) if net.share_params else net
 
     def actor_state(self) -> dict[str, Any]:
         return self.qnet.state_dict()

@@ -37,11 +37,12 @@ class EnvDims:
     n_actions: int
     state_size: int
     action_spec: Composite | None = None  # the env's unbatched full action spec (group "agents"); training only
+    padded: bool = False  # some agent slots may hold no robot (("agents", "present") says which); training only
 
     @classmethod
     def of(cls, core: BatchCore | MixtureCore, action_spec: Composite | None = None) -> "EnvDims":
         """The sizes of the env over ``core`` (its robots, observation, actions, global state)."""
-        return cls(core.n_robots, core.obs_size, core.n_actions, core.state_size, action_spec)
+        return cls(core.n_robots, core.obs_size, core.n_actions, core.state_size, action_spec, core.padded)
 
 
 class Learner(ABC):

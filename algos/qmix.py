@@ -15,7 +15,7 @@ from torchrl.modules import QMixer, VDNMixer
 from torchrl.objectives.multiagent import QMixerLoss
 
 from ..envs.keys import AGENT_ACTION, DONE, STATE, TERMINATED
-from ..envs.schema import param
+from ..envs.schema import ConfigError, param
 from .iql import ACTION_VALUE, CHOSEN_ACTION_VALUE, IQLConfig, ValueLearner
 
 TEAM_VALUE = "chosen_action_value"
@@ -33,6 +33,9 @@ class Mixer(ValueLearner):
 
     def __init__(self, cfg: MixerConfig, *args, **kwargs) -> None:
         self.needs_state = cfg.mixer == "qmix"
+        if cfg.discounting != "epoch":
+            raise ConfigError(f"algo.discounting: {cfg.discounting!r} needs per-robot rewards (iql, iql_shared); "
+                              f"{cfg.mixer} trains on the team reward: use 'epoch'")
         super().__init__(cfg, *args, **kwargs)
 
     def make_loss(self, action_spec, n_agents: int, state_size: int) -> QMixerLoss:

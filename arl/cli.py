@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import itertools
 import shlex
+import shutil
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -298,9 +299,17 @@ def run_train(job: Job) -> None:
     """Train (or resume) a learning algorithm and report its final evaluation. Stopped by SIGINT or
     SIGTERM, it says where the checkpoint is and how to continue, and exits with 130 or 143."""
     name, params = job.algos[0]
+    created = not job.output.exists()
     job.output.mkdir(parents=True, exist_ok=True)
     (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
-    trainer = Trainer(job.site, name, algorithm_config(name, params), job.reward_terms, job.train, job.output, _loggers(job))
+    try:
+        trainer = Trainer(job.site, name, algorithm_config(name, params), job.reward_terms, job.train, job.output, loggers=[])
+        trainer.loggers = _loggers(job)  # after the checks: a wandb run of a refused job would outlive its folder
+    except ConfigError as exc:  # what only the learner can check (e.g. the team sizes it trains on)
+        if created:  # a run folder of nothing; one given with resume= or overwrite= is kept as it was
+            shutil.rmtree(job.output, ignore_errors=True)
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
     if job.resume is not None:
         trainer.load(last_checkpoint(job.resume))
     checkpoint = last_checkpoint(job.output)

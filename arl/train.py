@@ -44,7 +44,7 @@ from .algos.learned import LearnedPolicy
 from .algos.learner import EnvDims, Learner, TrainingError
 from .envs.codes import Event
 from .envs.config import ConfigError, SiteConfig, config_to_dict
-from .envs.keys import AGENT_REWARD, event_key, reward_term_key
+from .envs.keys import AGENT_PRESENT, AGENT_REWARD, event_key, reward_term_key
 from .envs.scenarios import load_scenario_distribution
 from .envs.schema import param
 from .envs.torchrl_env import ConstructionTorchEnv
@@ -339,9 +339,11 @@ class Trainer:
 
     def _collection_metrics(self, data) -> dict[str, float]:
         nxt = data.get("next")
-        out = {"train/return_per_step": float(nxt.get(AGENT_REWARD).mean())}
+        present = data.get(AGENT_PRESENT, None)  # a padded env: means over the robots only
+        mean = (lambda x: x.mean()) if present is None else (lambda x: x[present].mean())  # noqa: E731
+        out = {"train/return_per_step": float(mean(nxt.get(AGENT_REWARD)))}
         for name in self.reward_terms:
-            out[f"reward/{name}"] = float(nxt.get(reward_term_key(name)).mean())
+            out[f"reward/{name}"] = float(mean(nxt.get(reward_term_key(name))))
         done = nxt.get("done").squeeze(-1)
         out["train/episodes_done"] = float(done.sum())
         out["train/blocks_per_step"] = float(nxt.get(event_key(Event.TASKS_COMPLETED)).sum(-2).mean())

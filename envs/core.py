@@ -12,14 +12,15 @@ share the sizes an agent's networks depend on: ``n_robots``, ``n_actions``, ``ob
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
 from .codes import EVENT_NAMES
-from .config import ConfigError, SiteConfig
-from .observation import ObservationBuilder
+from .config import SiteConfig
+from .observation import OWN_FEATURES, ObservationBuilder
 from .site import Site, episode_ends, step_sites
 from .store import SiteStore
 from .structure import Structure, load_structure
@@ -39,6 +40,7 @@ class Transition:
     events: dict[str, np.ndarray]  # name -> (n,) float32
     terminated: bool | np.ndarray  # (R,) bool when batched
     truncated: bool | np.ndarray
+    present: np.ndarray | None = None  # (n,) bool: which agent slots hold a robot (a padded MixtureCore only)
 
     def row(self, i: int) -> Transition:
         """Site ``i`` of a batched transition."""
@@ -49,11 +51,14 @@ class Transition:
             events={k: v[i] for k, v in self.events.items()},
             terminated=bool(self.terminated[i]),
             truncated=bool(self.truncated[i]),
+            present=None if self.present is None else self.present[i],
         )
 
 
 class BatchCore:
     """B sites of one scenario on one store, turned into observations and masks."""
+
+    padded = False  # every agent slot holds a robot (see MixtureCore)
 
     def __init__(self, cfg: SiteConfig, structure: Structure | None = None, n_sites: int = 1) -> None:
         self.cfg = cfg
@@ -108,20 +113,28 @@ class EnvCore:
 
 class MixtureCore:
     """B sites, each of which plays a scenario drawn from ``scenarios`` at every reset, with the
-    team size, candidate slots and observation settings of ``cfg`` (what sizes the agents'
-    networks). Site ``b``'s scenario is drawn from the seed of its episode, so episodes are
-    reproducible. Each site runs on its own one-site :class:`BatchCore` (building one takes about
-    2 ms), so a step costs B small steps instead of one batched pass."""
+    candidate slots and observation settings of ``cfg`` (what sizes the agents' networks). Site
+    ``b``'s scenario is drawn from the seed of its episode, so episodes are reproducible. Each site
+    runs on its own one-site :class:`BatchCore` (building one takes about 2 ms), so a step costs B
+    small steps instead of one batched pass.
+
+    The env has ``n_robots`` = the largest team the distribution draws. When it draws several team
+    sizes, it is *padded*: a site of ``m`` robots fills agent slots ``0 .. m-1``; the other slots
+    are absent, with a zero observation, zero events and ``continue`` as their only legal action,
+    and ``present`` (in every transition) says which slots hold a robot, so that a learner
+    excludes the absent ones from its loss. Only a learner that shares one network across robots
+    can train on it (a robot's slot then carries no identity)."""
 
     def __init__(self, cfg: SiteConfig, scenarios: ScenarioDistribution, n_sites: int = 1) -> None:
-        if scenarios.team_sizes != {cfg.n_robots}:
-            raise ConfigError(f"train.scenarios: {scenarios.name!r} draws teams of {sorted(scenarios.team_sizes)} robots, "
-                              f"the agents are built for {cfg.n_robots} (env.n_robots)")
         self.cfg, self.scenarios = cfg, scenarios
-        self._cores = [BatchCore(cfg) for _ in range(n_sites)]  # the base scenario until the first reset
+        self.n_sites, self.n_robots = n_sites, max(scenarios.team_sizes)
+        self.padded = len(scenarios.team_sizes) > 1
+        base = BatchCore(dataclasses.replace(cfg, n_robots=self.n_robots))  # every row's core until its first reset
+        self._cores = [base] * n_sites
         first = self._cores[0]
-        self.n_sites, self.n_robots = n_sites, cfg.n_robots
         self.n_actions, self.obs_size, self.state_size = first.n_actions, first.obs_size, first.state_size
+        self._continue = first.store.scenario.actions.cont
+        self._present = [np.arange(self.n_robots)[None] < m for m in range(self.n_robots + 1)]  # (1, n) by team size
 
     @property
     def sites(self) -> list[Site]:
@@ -130,6 +143,27 @@ class MixtureCore:
 
     def _draw(self, seed: int | None) -> BatchCore:
         return BatchCore(self.scenarios.sample(np.random.default_rng(seed), like=self.cfg))
+
+    def _pad(self, tr: Transition) -> Transition:
+        """A one-site transition of ``m`` robots over all ``n_robots`` agent slots."""
+        m, n = tr.observation.shape[1], self.n_robots
+        if not self.padded:
+            return tr
+        present = self._present[m]
+        observation = np.zeros((1, n, tr.observation.shape[2]), dtype=tr.observation.dtype)
+        observation[:, :m] = tr.observation
+        mask = np.zeros((1, n, tr.action_mask.shape[2]), dtype=bool)
+        mask[:, :m] = tr.action_mask
+        mask[:, m:, self._continue] = True
+        events = {}
+        for k, v in tr.events.items():
+            events[k] = np.zeros((1, n), dtype=v.dtype)
+            events[k][:, :m] = v
+        own = OWN_FEATURES * m  # the global state: each robot's own features, then the site's
+        state = np.zeros((1, self.state_size), dtype=tr.state.dtype)
+        state[:, :own] = tr.state[:, :own]
+        state[:, OWN_FEATURES * n:] = tr.state[:, own:]
+        return Transition(observation, mask, state, events, tr.terminated, tr.truncated, present)
 
     @staticmethod
     def _stack(parts: list[Transition]) -> Transition:
@@ -140,6 +174,7 @@ class MixtureCore:
             events={k: np.concatenate([p.events[k] for p in parts]) for k in parts[0].events},
             terminated=np.concatenate([p.terminated for p in parts]),
             truncated=np.concatenate([p.truncated for p in parts]),
+            present=None if parts[0].present is None else np.concatenate([p.present for p in parts]),
         )
 
     def reset(self, rows: Sequence[int] | np.ndarray, seeds: Sequence[int | None]) -> Transition:
@@ -147,10 +182,14 @@ class MixtureCore:
         parts = []
         for b, seed in zip(np.asarray(rows, dtype=np.int64).tolist(), seeds):
             self._cores[b] = self._draw(seed)
-            parts.append(self._cores[b].reset([0], [seed]))
+            parts.append(self._pad(self._cores[b].reset([0], [seed])))
         return self._stack(parts)
 
     def step(self, rows: Sequence[int] | np.ndarray, actions: np.ndarray) -> Transition:
-        """Apply ``actions[i]`` at ``rows[i]``, one site after another."""
-        return self._stack([self._cores[b].step([0], a[None]) for b, a in
-                            zip(np.asarray(rows, dtype=np.int64).tolist(), np.asarray(actions))])
+        """Apply ``actions[i]`` at ``rows[i]``, one site after another (an absent slot's action
+        is dropped)."""
+        parts = []
+        for b, a in zip(np.asarray(rows, dtype=np.int64).tolist(), np.asarray(actions)):
+            core = self._cores[b]
+            parts.append(self._pad(core.step([0], a[None, : core.n_robots])))
+        return self._stack(parts)

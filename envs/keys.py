@@ -14,6 +14,7 @@ TERMINATED = "terminated"
 TRUNCATED = "truncated"
 STATE = "state"
 EVENTS = "events"
+PRESENT = "present"  # which agent slots hold a robot (an env over several team sizes pads to the largest)
 
 AGENT_OBSERVATION = (GROUP, OBSERVATION)
 AGENT_ACTION_MASK = (GROUP, ACTION_MASK)
@@ -22,6 +23,7 @@ AGENT_REWARD = (GROUP, REWARD)
 AGENT_DONE = (GROUP, DONE)
 AGENT_TERMINATED = (GROUP, TERMINATED)
 AGENT_TRUNCATED = (GROUP, TRUNCATED)
+AGENT_PRESENT = (GROUP, PRESENT)
 
 
 def event_key(name: str) -> tuple[str, str, str]:

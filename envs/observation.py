@@ -23,7 +23,7 @@ from .store import GLOBAL_HEAD, SiteStore, global_vectors
 
 ETA_SCALE = 60.0  # seconds that map to 1.0 in time-like features
 TASK_SLOT_FEATURES = ("pick_dx", "pick_dy", "place_dx", "place_dy", "eta", "priority", "layer", "contention", "valid")
-_OWN = 2 + 2 + 1 + 1 + N_STATUS  # position, velocity, battery, carrying, status one-hot
+OWN_FEATURES = 2 + 2 + 1 + 1 + N_STATUS  # position, velocity, battery, carrying, status one-hot
 _OPEN = int(BlockState.OPEN)
 _TO_DEPOT, _QUEUE_DEPOT, _PICKING = int(Status.TO_DEPOT), int(Status.QUEUE_DEPOT), int(Status.PICKING)
 _TO_SITE, _PLACING, _CHARGING, _WAITING = int(Status.TO_SITE), int(Status.PLACING), int(Status.CHARGING), int(Status.WAITING)
@@ -183,13 +183,13 @@ class ObservationBuilder:
         self.k = cfg.decision.n_candidates
         self.half = cfg.site.size / 2
         self.m_rob, self.m_blk = o.n_near_robots, o.n_near_blocks
-        self.local_size = _OWN + 3 * self.m_rob + 4 * self.m_blk + 6 if o.use_local else 0
+        self.local_size = OWN_FEATURES + 3 * self.m_rob + 4 * self.m_blk + 6 if o.use_local else 0
         self.task_size = len(TASK_SLOT_FEATURES) * self.k + 2 if o.use_task else 0
         self.global_size = GLOBAL_HEAD + o.n_layer_bins + 1 if o.use_global else 0
         self.class_size = 2 + 2 * self.k if o.use_classes else 0
         self.delivery_size = 2 + self.k if o.use_deliveries else 0
         self.size = self.local_size + self.task_size + self.global_size + self.class_size + self.delivery_size
-        self.state_size = _OWN * self.n + GLOBAL_HEAD + o.n_layer_bins
+        self.state_size = OWN_FEATURES * self.n + GLOBAL_HEAD + o.n_layer_bins
         self.column_xy = store.scenario.column_xy
         self.block_z = store.scenario.block_z
         self.height_scale = store.scenario.structure.n_layers * store.scenario.structure.block_size

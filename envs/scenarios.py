@@ -1,6 +1,7 @@
 """Scenario distributions: a new scenario for every training episode (the generalist agents).
 
-A distribution (``configs/scenario_distribution/NAME.yaml``) names a base scenario (``env``), a
+A distribution (``configs/scenario_distribution/NAME.yaml``, or one that ``extends`` another and
+gives what differs) names a base scenario (``env``), a
 structure distribution (``structures``, see :mod:`arl.envs.generators`), ``variants`` (mappings of
 scenario fields, one drawn uniformly per episode: the features of a scenario, such as typed supply
 with a heavy fleet) and ``choose`` (dotted scenario fields, each drawn uniformly from its list,
@@ -101,9 +102,25 @@ def distribution_from_dict(data: Any, where: str) -> ScenarioDistribution:
                                 variants, choose, frozenset(sizes))
 
 
-def load_scenario_distribution(name_or_path: str | Path) -> ScenarioDistribution:
-    """A shipped distribution (``configs/scenario_distribution/NAME.yaml``) or a YAML path."""
+def _read(name_or_path: str | Path, seen: tuple[Path, ...] = ()) -> tuple[dict[str, Any], Path]:
+    """A distribution file's mapping with its ``extends`` resolved: the named distribution's fields,
+    replaced by this file's, ``choose`` merged field by field."""
     path = config_file(name_or_path, "scenario_distribution")
     if not path.exists():
         raise ConfigError(f"train.scenarios: {str(name_or_path)!r} not found (shipped: {', '.join(shipped('scenario_distribution'))})")
-    return distribution_from_dict(yaml.safe_load(path.read_text()), str(path))
+    data = yaml.safe_load(path.read_text())
+    if not isinstance(data, Mapping) or "extends" not in data:
+        return data, path
+    if path.resolve() in seen:
+        raise ConfigError(f"{path}: extends: {data['extends']!r} extends {path.name} again (a cycle)")
+    base, _ = _read(str(data["extends"]), (*seen, path.resolve()))
+    merged = {**base, **{k: v for k, v in data.items() if k != "extends"}}
+    merged["choose"] = {**(base.get("choose") or {}), **(data.get("choose") or {})}
+    return merged, path
+
+
+def load_scenario_distribution(name_or_path: str | Path) -> ScenarioDistribution:
+    """A shipped distribution (``configs/scenario_distribution/NAME.yaml``) or a YAML path; a file
+    may ``extends: OTHER`` (a shipped name or path) and give only what differs."""
+    data, path = _read(name_or_path)
+    return distribution_from_dict(data, str(path))

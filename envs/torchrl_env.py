@@ -29,6 +29,7 @@ from .keys import (
     EVENTS,
     GROUP,
     OBSERVATION,
+    PRESENT,
     REWARD,
     STATE,
     TERMINATED,
@@ -60,12 +61,18 @@ class ConstructionTorchEnv(EnvBase):
         n_sites = batch_size[0] if batch_size else 1
         self.core: BatchCore | MixtureCore = (BatchCore(cfg, load_structure(cfg.structure), n_sites) if scenarios is None
                                               else MixtureCore(cfg, scenarios, n_sites))
-        self.n_agents = cfg.n_robots
+        self.n_agents = self.core.n_robots  # a scenario distribution's largest team
         self._episodes = np.zeros(n_sites, dtype=np.int64)
         self._base_seed = 0
         self._last: Transition | None = None
-        self._agent_shape = torch.Size((*batch_size, cfg.n_robots))
+        self._agent_shape = torch.Size((*batch_size, self.n_agents))
         self._make_specs()
+
+    @property
+    def padded(self) -> bool:
+        """Whether some agent slots may hold no robot (a distribution of several team sizes); the
+        env then reports ``("agents", "present")``."""
+        return self.core.padded
 
     # ------------------------------------------------------------------ specs
     def _make_specs(self) -> None:
@@ -82,6 +89,7 @@ class ConstructionTorchEnv(EnvBase):
                         OBSERVATION: Unbounded((*agent_shape, core.obs_size)),
                         ACTION_MASK: Binary(n=n_act, shape=(*agent_shape, n_act), dtype=torch.bool),
                         EVENTS: events,
+                        **({PRESENT: Binary(n=1, shape=(*agent_shape, 1), dtype=torch.bool)} if self.padded else {}),
                     },
                     shape=agent_shape,
                 ),
@@ -136,6 +144,8 @@ class ConstructionTorchEnv(EnvBase):
             TERMINATED: agent_flags[1],
             TRUNCATED: agent_flags[2],
         }
+        if tr.present is not None:
+            group[PRESENT] = torch.from_numpy(one(tr.present)[..., None])
         if with_reward:  # the env's own reward is zero: reward transforms add the terms (arl.transforms)
             group[REWARD] = torch.zeros((*agent_shape, 1))
         root = {
@@ -161,11 +171,13 @@ class ConstructionTorchEnv(EnvBase):
             events={k: np.zeros_like(v) for k, v in last.events.items()},
             terminated=last.terminated.copy(),
             truncated=last.truncated.copy(),
+            present=None if last.present is None else last.present.copy(),
         )
         if tr is None:
             return out
-        for name in ("observation", "action_mask", "state", "terminated", "truncated"):
-            getattr(out, name)[rows] = getattr(tr, name)
+        for name in ("observation", "action_mask", "state", "terminated", "truncated", "present"):
+            if getattr(tr, name) is not None:
+                getattr(out, name)[rows] = getattr(tr, name)
         for k, v in tr.events.items():
             out.events[k][rows] = v
         return out

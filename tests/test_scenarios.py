@@ -42,10 +42,65 @@ def test_bad_distributions_name_the_field():
         distribution_from_dict({"name": "x"}, "d")
     with pytest.raises(ConfigError, match="train.scenarios: 'nope' not found"):
         load_scenario_distribution("nope")
-    teams = distribution_from_dict({**base, "choose": {"n_robots": [10, 12]}}, "d")
-    assert teams.team_sizes == {10, 12}
-    with pytest.raises(ConfigError, match=r"draws teams of \[10, 12\] robots, the agents are built for 10"):
-        MixtureCore(load_scenario("site10x100"), teams)
+    assert distribution_from_dict({**base, "choose": {"n_robots": [10, 12]}}, "d").team_sizes == {10, 12}
+
+
+def test_a_distribution_extends_another_and_gives_what_differs(tmp_path):
+    teams = load_scenario_distribution("generalist_teams")
+    base = load_scenario_distribution("generalist")
+    assert teams.team_sizes == {5, 10, 20} and teams.variants == base.variants
+    assert teams.choose == {**base.choose, "n_robots": (5, 10, 20)}
+    loop = tmp_path / "loop.yaml"
+    loop.write_text(f"name: loop\nextends: {loop}\n")
+    with pytest.raises(ConfigError, match="a cycle"):
+        load_scenario_distribution(loop)
+    (tmp_path / "bad.yaml").write_text("name: bad\nextends: nope\n")
+    with pytest.raises(ConfigError, match="train.scenarios: 'nope' not found"):
+        load_scenario_distribution(tmp_path / "bad.yaml")
+
+
+def test_a_distribution_of_several_team_sizes_pads_to_the_largest_with_absent_slots_marked():
+    from arl.envs.observation import OWN_FEATURES
+
+    cfg = load_scenario("site10x100", obs=OBS)
+    dist = load_scenario_distribution("generalist_teams")
+    core = MixtureCore(cfg, dist, n_sites=4)
+    assert core.padded and core.n_robots == 20
+    seeds = [s for s in range(200) if dist.sample(np.random.default_rng(s), like=cfg).n_robots == 5][:2] + \
+            [s for s in range(200) if dist.sample(np.random.default_rng(s), like=cfg).n_robots == 20][:2]
+    tr = core.reset(range(4), seeds)
+    cont = core._cores[0].store.scenario.actions.cont
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        assert tr.present.tolist() == [[i < m for i in range(20)] for m in (5, 5, 20, 20)]
+        absent = ~tr.present
+        assert not tr.observation[absent].any() and not any(v[absent].any() for v in tr.events.values())
+        assert (tr.action_mask[absent] == (np.arange(core.n_actions) == cont)).all()
+        assert not tr.state[:2, OWN_FEATURES * 5: OWN_FEATURES * 20].any()
+        ref = core._cores[0].obs.state([0])  # the 5-robot site's own state: its robots, then the site
+        assert np.array_equal(tr.state[0, :OWN_FEATURES * 5], ref[0, :OWN_FEATURES * 5])
+        assert np.array_equal(tr.state[0, OWN_FEATURES * 20:], ref[0, OWN_FEATURES * 5:])
+        acts = np.where(tr.action_mask, rng.random(tr.action_mask.shape), -1).argmax(-1)
+        acts[absent] = 0  # whatever an absent slot is given is dropped
+        tr = core.step(range(4), acts)
+    assert not MixtureCore(cfg, load_scenario_distribution("generalist"), n_sites=1).padded
+
+
+def test_padded_torchrl_env_reports_present_and_passes_check_env_specs():
+    from torchrl.envs.utils import check_env_specs
+
+    from arl.envs.keys import AGENT_PRESENT
+
+    dist = load_scenario_distribution("generalist_teams")
+    for batch in ((), (3,)):
+        env = ConstructionTorchEnv(load_scenario("site10x100", obs=OBS), batch_size=batch, scenarios=dist)
+        check_env_specs(env)
+    env.set_seed(5)
+    td = env.rollout(30, break_when_any_done=False)
+    present = td.get(AGENT_PRESENT)[..., 0]
+    assert present.shape == (3, 30, 20)
+    assert (present.sum(-1) == torch.tensor([s.cfg.n_robots for s in env.sites])[:, None]).all()
+    assert AGENT_PRESENT not in ConstructionTorchEnv(load_scenario("site10x100"), batch_size=(2,)).reset().keys(True)
 
 
 def test_mixture_core_draws_each_sites_scenario_from_its_episode_seed():
@@ -102,3 +157,23 @@ def test_training_over_a_distribution_selects_on_validation_scenarios_and_evalua
     assert main(["benchmark", "algos=[iql]", "env=site10x100", "structure=pyramid7", f"checkpoint={run}/checkpoints/best.pt",
                  "eval.episodes=1", "eval.progress=false", f"output={out}"]) == 0
     assert (out / "metrics.json").exists()
+
+
+def test_training_over_several_team_sizes_takes_a_shared_network_which_then_plays_any_team(tmp_path, capsys):
+    from arl.cli import main
+
+    args = ["env=site10x100", "train.scenarios=generalist_teams", "train.n_envs=2", "train.steps_per_env=8",
+            "train.iterations=2", "train.eval_every=2", "train.eval_episodes=1", "train.eval_scenarios=2",
+            "train.progress=false", "logger.wandb.mode=disabled"]
+    refused = tmp_path / "refused"
+    with pytest.raises(SystemExit) as stop:
+        main(["train", "algo=iql", *args, f"output={refused}"])
+    assert stop.value.code == 2 and not refused.exists()
+    assert "only a learner with one shared network" in capsys.readouterr().err
+    run = tmp_path / "run"
+    assert main(["train", "algo=iql_shared", "algo.discounting=time", *args, f"output={run}"]) == 0
+    for n in (5, 50):
+        out = tmp_path / f"eval{n}"
+        assert main(["benchmark", "algos=[iql_shared]", "env=site10x100", f"env.n_robots={n}", f"checkpoint={run}/checkpoints/best.pt",
+                     "eval.episodes=1", "eval.progress=false", f"output={out}"]) == 0
+        assert (out / "metrics.json").exists()

@@ -5,7 +5,8 @@
 depth: 2  # hidden layers
 num_cells: 128  # units per hidden layer
 lr: 0.001  # Adam learning rate
-gamma: 0.95  # discount per decision epoch
+gamma: 0.95  # discount per decision epoch, or per simulated second with discounting: time
+discounting: epoch  # epoch | time (the semi-MDP discount gamma ** step seconds)
 double_dqn: true  # select the next action with the online network
 target_update: soft  # soft | hard target updates
 tau: 0.01  # soft target update rate

@@ -1,0 +1,85 @@
+"""Compare trained checkpoints (and classical methods) on validation scenarios of a training
+distribution: the model-selection step of the generalists, never the test split.
+
+Draws ``--scenarios`` scenarios from the distribution with ``--seed`` (as ``arl train`` draws its
+validation scenarios from ``train.eval_seed``; pick a seed other than the runs' own ``eval_seed``
+for a fresh validation set), plays ``--episodes`` episodes of every method on each (the same
+episode seeds for all), and prints per method the mean normalized censored TCT and EC over the
+scenarios with a stratified bootstrap 95% CI, and with ``--methods`` the paired difference to the
+best classical one (``arl.suite.aggregate``). Each checkpoint plays with its own observation
+settings (from its meta).
+
+    python benchmarks/validate_checkpoints.py --distribution generalist_teams \\
+        --checkpoints runs/a/checkpoints/best.pt runs/b/checkpoints/best.pt --methods greedy,lookahead
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from arl.envs.config import SiteConfig, load_scenario
+from arl.envs.scenarios import load_scenario_distribution
+from arl.evaluation import Evaluation, evaluate
+from arl.registry import make_policy
+from arl.suite import aggregate, load_suite
+from arl.train import read_checkpoint
+
+
+def checkpoint_site(path: Path) -> tuple[str, SiteConfig]:
+    """The algorithm and training scenario (observation settings included) of a checkpoint."""
+    meta = read_checkpoint(path)["meta"]
+    return meta["algo"], load_scenario(meta["site"])
+
+
+def validate(distribution: str, checkpoints: list[Path], methods: list[str], scenarios: int, episodes: int,
+             seed: int, params_suite: str = "allocation") -> tuple[list[SiteConfig], list[dict]]:
+    """The drawn scenarios (with the first checkpoint's observation settings) and the aggregate
+    rows (:func:`arl.suite.aggregate`) of every checkpoint and method over them; a checkpoint's
+    row is labelled ``#i algo``; methods play with the parameters chosen on ``params_suite``."""
+    params = load_suite(params_suite).params
+    dist = load_scenario_distribution(distribution)
+    draw = lambda like: [dist.sample(np.random.default_rng([seed, i]), like=like) for i in range(scenarios)]  # noqa: E731
+    players = []
+    for i, path in enumerate(checkpoints):
+        algo, like = checkpoint_site(path)
+        players.append((f"#{i} {algo}", algo, path, draw(like)))
+    first = players[0][3] if players else draw(None)
+    players += [(m, m, None, first) for m in methods]
+    results: dict[str, list[Evaluation]] = {}
+    for j in range(scenarios):
+        results[f"scenario{j}"] = [
+            evaluate(sites[j], label, lambda: make_policy(algo, params.get(algo), checkpoint=path, site=sites[j]), episodes, seed,
+                     progress=False)
+            for label, algo, path, sites in players]
+    return first, aggregate(results)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--distribution", required=True)
+    parser.add_argument("--checkpoints", nargs="+", type=Path, required=True)
+    parser.add_argument("--methods", default="", help="comma-separated classical methods to compare with")
+    parser.add_argument("--scenarios", type=int, default=8)
+    parser.add_argument("--episodes", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=20_000, help="draws the scenarios and the episode seeds")
+    parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters the methods play with")
+    args = parser.parse_args()
+    sites, rows = validate(args.distribution, args.checkpoints, [m for m in args.methods.split(",") if m],
+                           args.scenarios, args.episodes, args.seed, args.params_suite)
+    print(f"{args.scenarios} scenarios of {args.distribution} drawn with seed {args.seed} (team sizes "
+          f"{[s.n_robots for s in sites]}), {args.episodes} episodes each; checkpoints: "
+          + ", ".join(f"#{i} {p}" for i, p in enumerate(args.checkpoints)) + "\n")
+    print("| method | norm. censored TCT [95% CI] | − best classical [paired 95% CI] | EC (kJ) [95% CI] | SR (%) |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        vs = (f"{r['vs_best_mean']:+.3f} [{r['vs_best_ci_lo']:+.3f}, {r['vs_best_ci_hi']:+.3f}] ({r['vs_best_classical']})"
+              if "vs_best_mean" in r else "")
+        print(f"| {r['method']} | {r['tct_norm_mean']:.3f} [{r['tct_norm_ci_lo']:.3f}, {r['tct_norm_ci_hi']:.3f}] | {vs} "
+              f"| {r['ec_mean']:.1f} [{r['ec_ci_lo']:.1f}, {r['ec_ci_hi']:.1f}] | {r['sr']:.1f} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,91 @@
+"""The value learners' options: the semi-MDP discount, the loss over present robots of a padded env
+(several team sizes), and the shared network on any team."""
+
+import pytest
+import torch
+
+from arl.algos.iql import IQL, SharedMLP, build_qnet
+from arl.algos.learner import EnvDims
+from arl.algos.qmix import Mixer
+from arl.envs.codes import Event
+from arl.envs.config import ConfigError, load_scenario
+from arl.envs.keys import AGENT_PRESENT, AGENT_REWARD, AGENT_TERMINATED, event_key
+from arl.envs.scenarios import load_scenario_distribution
+from arl.envs.torchrl_env import ConstructionTorchEnv
+from arl.registry import algorithm_config
+from arl.transforms import with_reward
+from arl.envs.rewards import reward_config
+
+
+def env_and_dims(scenarios=None):
+    """Two sites with the hierarchical reward, and their dims."""
+    base = ConstructionTorchEnv(load_scenario("site10x100"), batch_size=(2,), scenarios=scenarios)
+    env = with_reward(base, reward_config("hierarchical"))
+    env.set_seed(1)
+    return env, EnvDims.of(base.core, env.full_action_spec_unbatched)
+
+
+def learner(name, dims, **params):
+    cfg = algorithm_config(name, {"batch_size": 16, **params})
+    return (Mixer if name in ("vdn", "qmix") else IQL)(cfg, dims)
+
+
+def frames(env, algo, steps=24):
+    """A flat batch of transitions collected with the learner's exploring (at first random, legal) policy."""
+    return env.rollout(steps, algo.collect_policy, break_when_any_done=False).reshape(-1)
+
+
+def test_time_discount_raises_gamma_to_each_steps_seconds():
+    env, dims = env_and_dims()
+    data = frames(env, learner("iql", dims))
+    next_value = torch.rand(*data["next"].get(AGENT_REWARD).shape)
+    reward, term = data["next"].get(AGENT_REWARD), data["next"].get(AGENT_TERMINATED)
+    elapsed = data["next"].get(event_key(Event.ELAPSED))
+    assert elapsed.std() > 0  # decision epochs of different lengths
+    targets = {}
+    for discount in ("epoch", "time"):
+        algo = learner("iql", dims, gamma=0.9, discounting=discount)
+        targets[discount] = algo.loss.value_estimator.value_estimate(data.clone(), next_value=next_value)
+    alive = (~term).float()
+    assert torch.allclose(targets["epoch"], reward + 0.9 * alive * next_value)
+    assert torch.allclose(targets["time"], reward + 0.9 ** elapsed * alive * next_value)
+
+
+def test_mixers_refuse_the_time_discount():
+    _, dims = env_and_dims()
+    with pytest.raises(ConfigError, match="algo.discounting: 'time' needs per-robot rewards"):
+        learner("qmix", dims, discounting="time")
+
+
+def test_padded_env_trains_only_a_shared_network_on_its_present_robots():
+    env, dims = env_and_dims(load_scenario_distribution("generalist_teams"))
+    assert dims.padded and dims.n_agents == 20
+    for name in ("iql", "qmix"):
+        with pytest.raises(ConfigError, match="train.scenarios: draws several team sizes"):
+            learner(name, dims)
+    algo = learner("iql_shared", dims)
+    data = frames(env, algo)
+    present = data.get(AGENT_PRESENT)[..., 0]
+    assert not present.all() and present.any()
+    torch.manual_seed(0)
+    loss = algo.loss(data.clone())["loss"]
+    assert torch.isfinite(loss)
+    garbage = data.clone()
+    garbage["next"].get(AGENT_REWARD)[~present] = 1e6  # absent slots do not count
+    torch.manual_seed(0)
+    assert torch.equal(algo.loss(garbage)["loss"], loss)
+    garbage["next"].get(AGENT_REWARD)[present] += 1.0
+    torch.manual_seed(0)
+    assert not torch.equal(algo.loss(garbage)["loss"], loss)
+    algo.observe(data)
+    assert set(algo.update()) >= {"train/loss"}
+
+
+def test_shared_network_runs_on_any_team_with_the_same_values():
+    net = build_qnet(algorithm_config("iql_shared", {}), 20, 7, 5).module
+    shared = SharedMLP(net)
+    x = torch.randn(3, 20, 7)
+    assert torch.equal(shared(x), net(x))
+    assert torch.equal(shared(x[:, :5]), net(x)[:, :5])
+    with pytest.raises(ValueError, match="SharedMLP: needs a shared"):
+        SharedMLP(build_qnet(algorithm_config("iql", {}), 4, 7, 5).module)
