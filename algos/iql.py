@@ -21,6 +21,7 @@ from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequ
 from torch import nn
 from torchrl.data import TensorDictReplayBuffer
 from torchrl.modules import MultiAgentMLP, QValueModule
+from torchrl.modules.models.multiagent import MultiAgentNetBase
 from torchrl.objectives import DQNLoss, HardUpdate, LossModule, SoftUpdate, ValueEstimators
 
 from ..envs.codes import Event
@@ -28,6 +29,7 @@ from ..envs.keys import (AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSE
                          AGENT_TERMINATED, GROUP, event_key)
 from ..envs.schema import ConfigError, param
 from .collection import EGreedy, collection_policy
+from .encoders import MultiAgentSlotNet
 from .learner import EnvDims, Learner, TrainingError
 from .replay import CompactTensorStorage
 
@@ -54,16 +56,18 @@ class IQLConfig:
     buffer_size: int = param(50_000, ge=1, le=10**9)  # replay capacity
     updates_per_batch: int = param(8, ge=1, le=10**6)  # updates per collected batch
     max_grad_norm: float = param(10.0, ge=0.0, le=1e9)  # gradient clipping
+    encoder: str = param("mlp", choices=("mlp", "slots"))  # mlp: over the flat observation | slots: shared slot encoder (algos/encoders.py)
 
 
-class SharedMLP(nn.Module):
-    """The forward of a shared-parameter ``MultiAgentMLP`` on inputs ``(..., any n_agents, n_obs)``:
-    every robot's row through the one network (``MultiAgentMLP`` insists on the team size it was
-    built with, which a shared network does not depend on)."""
+class SharedNet(nn.Module):
+    """The forward of a shared-parameter multi-agent network (``MultiAgentMLP``,
+    :class:`~arl.algos.encoders.MultiAgentSlotNet`) on inputs ``(..., any n_agents, n_obs)``: every
+    robot's row through the one network (torchrl's multi-agent networks insist on the team size
+    they were built with, which a shared network does not depend on)."""
 
-    def __init__(self, net: MultiAgentMLP) -> None:
+    def __init__(self, net: MultiAgentNetBase) -> None:
         if not net.share_params or net.centralized:
-            raise ValueError(f"SharedMLP: needs a shared, decentralized MultiAgentMLP, got {net}")
+            raise ValueError(f"SharedNet: needs a shared, decentralized multi-agent network, got {net}")
         super().__init__()
         self.net = net
 
@@ -72,17 +76,17 @@ class SharedMLP(nn.Module):
             return self.net._empty_net(x)
 
 
-def build_qnet(cfg: IQLConfig, n_agents: int, n_obs: int, n_actions: int) -> TensorDictModule:
-    """The robots' Q-networks: observation -> action values, one MLP per robot unless shared."""
-    net = MultiAgentMLP(
-        n_agent_inputs=n_obs,
-        n_agent_outputs=n_actions,
-        n_agents=n_agents,
-        centralized=False,
-        share_params=cfg.share_params,
-        depth=cfg.depth,
-        num_cells=cfg.num_cells,
-    )
+def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
+    """The robots' Q-networks: observation -> action values, one per robot unless shared; an MLP,
+    or with ``encoder: slots`` a :class:`~arl.algos.encoders.SlotQNet` over the env's slot layout."""
+    if cfg.encoder == "slots":
+        if not dims.slots:
+            raise ConfigError("algo.encoder: 'slots' needs the task slots in the observation (env.obs.use_task: true)")
+        net: MultiAgentNetBase = MultiAgentSlotNet(dims.n_agents, cfg.share_params, dims.slots, dims.context,
+                                                    dims.n_actions - len(dims.slots), cfg.num_cells, cfg.depth)
+    else:
+        net = MultiAgentMLP(n_agent_inputs=dims.n_obs, n_agent_outputs=dims.n_actions, n_agents=dims.n_agents,
+                            centralized=False, share_params=cfg.share_params, depth=cfg.depth, num_cells=cfg.num_cells)
     return TensorDictModule(net, in_keys=[AGENT_OBSERVATION], out_keys=[ACTION_VALUE])
 
 
@@ -96,7 +100,7 @@ class ValueLearner(Learner):
             raise ConfigError("train.scenarios: draws several team sizes, which only a learner with one shared network and "
                               f"per-robot rewards trains on (iql_shared); this one has "
                               f"{'a team reward' if self.team_reward else 'one network per robot'}")
-        self.qnet = build_qnet(cfg, dims.n_agents, dims.n_obs, dims.n_actions)
+        self.qnet = build_qnet(cfg, dims)
         action_spec = dims.action_spec
         self.policy = TensorDictSequential(
             self.qnet,
@@ -176,10 +180,10 @@ class ValueLearner(Learner):
         return {"train/epsilon": float(self.exploration.eps)}
 
     def actor(self) -> nn.Module:
-        """The Q-network; a shared one as :class:`SharedMLP`, which runs on any team (the trainer
+        """The Q-network; a shared one as :class:`SharedNet`, which runs on any team (the trainer
         evaluates an agent trained over several team sizes on each)."""
         net = self.qnet.module
-        return SharedMLP(net) if net.share_params else net
+        return SharedNet(net) if net.share_params else net
 
     def actor_state(self) -> dict[str, Any]:
         return self.qnet.state_dict()
@@ -192,7 +196,7 @@ class ValueLearner(Learner):
                 f"checkpoint: {path} holds {trained.n_agents} independent networks, this env has {env.n_agents} robots "
                 "(independent networks need the same team size; shared ones run on any)"
             )
-        qnet = build_qnet(cfg, env.n_agents, env.n_obs, env.n_actions)
+        qnet = build_qnet(cfg, env)
         qnet.load_state_dict(state)
         return qnet.module
 

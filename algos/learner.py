@@ -16,11 +16,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torch import nn
 from torchrl.data import Composite
 
+from ..envs.config import ConfigError
 from ..envs.core import BatchCore, MixtureCore
 
 
@@ -38,11 +40,19 @@ class EnvDims:
     state_size: int
     action_spec: Composite | None = None  # the env's unbatched full action spec (group "agents"); training only
     padded: bool = False  # some agent slots may hold no robot (("agents", "present") says which); training only
+    slots: tuple[tuple[int, ...], ...] = ()  # (K, F) observation indices of each candidate slot's features (none without s_task)
+    context: tuple[int, ...] = ()  # the observation indices of every other feature
 
     @classmethod
     def of(cls, core: BatchCore | MixtureCore, action_spec: Composite | None = None) -> "EnvDims":
-        """The sizes of the env over ``core`` (its robots, observation, actions, global state)."""
-        return cls(core.n_robots, core.obs_size, core.n_actions, core.state_size, action_spec, core.padded)
+        """The sizes of the env over ``core`` (its robots, observation, actions, global state) and
+        its observation's slot layout."""
+        try:
+            slots, context = core.slot_layout()
+        except ConfigError:  # no task slots in the observation
+            slots, context = np.zeros((0, 0), dtype=int), np.zeros(0, dtype=int)
+        return cls(core.n_robots, core.obs_size, core.n_actions, core.state_size, action_spec, core.padded,
+                   tuple(map(tuple, slots.tolist())), tuple(context.tolist()))
 
 
 class Learner(ABC):

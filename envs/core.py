@@ -68,6 +68,10 @@ class BatchCore:
         self.n_sites, self.n_robots = n_sites, cfg.n_robots
         self.n_actions, self.obs_size, self.state_size = self.store.scenario.actions.n, self.obs.size, self.obs.state_size
 
+    def slot_layout(self) -> tuple[np.ndarray, np.ndarray]:
+        """The observation's candidate-slot and context indices (``ObservationBuilder.slot_layout``)."""
+        return self.obs.slot_layout()
+
     def _transition(self, rows: np.ndarray, counters: np.ndarray) -> Transition:
         """The transition of the sites at ``rows`` whose event counters are ``counters``
         ``(len(rows), len(EVENT_NAMES), n_robots)``."""
@@ -140,6 +144,10 @@ class MixtureCore:
     def sites(self) -> list[Site]:
         """The site of every row (a new object after each reset of that row)."""
         return [core.sites[0] for core in self._cores]
+
+    def slot_layout(self) -> tuple[np.ndarray, np.ndarray]:
+        """The observation's candidate-slot and context indices (the same for every draw)."""
+        return self._cores[0].slot_layout()
 
     def _draw(self, seed: int | None) -> BatchCore:
         return BatchCore(self.scenarios.sample(np.random.default_rng(seed), like=self.cfg))

@@ -275,6 +275,27 @@ class ObservationBuilder:
         out[..., 2:] = np.take_along_axis(free[:, None, :], np.maximum(depot, 0), axis=2) * (depot >= 0)
 
     # ------------------------------------------------------------------ public
+    def slot_layout(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where each candidate slot's features lie in an observation, for encoders that treat the
+        K slots alike: ``slots`` (K, F) indices (its s_task features, then with ``use_classes`` its
+        block type and mass, with ``use_deliveries`` its depot's free stock) and ``context`` (C,)
+        the indices of every other feature. Raises ``ConfigError`` without ``use_task``."""
+        o, k = self.cfg.obs, self.k
+        if not o.use_task:
+            raise ConfigError("env.obs.use_task: the slot encoder needs the task slots (use_task: true)")
+        n_feat = len(TASK_SLOT_FEATURES)
+        task0 = self.local_size
+        class0 = task0 + self.task_size + self.global_size
+        delivery0 = class0 + self.class_size
+        columns = [task0 + np.arange(k)[:, None] * n_feat + np.arange(n_feat)]
+        if o.use_classes:
+            columns += [class0 + 2 + np.arange(k)[:, None], class0 + 2 + k + np.arange(k)[:, None]]
+        if o.use_deliveries:
+            columns.append(delivery0 + 2 + np.arange(k)[:, None])
+        slots = np.concatenate(columns, axis=1)
+        context = np.setdiff1d(np.arange(self.size), slots.ravel())
+        return slots, context
+
     def observe(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
         """(len(rows), n_robots, size) float32 observations of every robot (down robots included)
         of the sites at ``rows``."""

@@ -4,7 +4,7 @@
 import pytest
 import torch
 
-from arl.algos.iql import IQL, SharedMLP, build_qnet
+from arl.algos.iql import IQL, SharedNet, build_qnet
 from arl.algos.learner import EnvDims
 from arl.algos.qmix import Mixer
 from arl.envs.codes import Event
@@ -81,11 +81,48 @@ def test_padded_env_trains_only_a_shared_network_on_its_present_robots():
     assert set(algo.update()) >= {"train/loss"}
 
 
-def test_shared_network_runs_on_any_team_with_the_same_values():
-    net = build_qnet(algorithm_config("iql_shared", {}), 20, 7, 5).module
-    shared = SharedMLP(net)
+@pytest.mark.parametrize("encoder", ["mlp", "slots"])
+def test_shared_network_runs_on_any_team_with_the_same_values(encoder):
+    dims = EnvDims(20, 7, 5, 3, slots=((0, 1), (2, 3)), context=(4, 5, 6))
+    net = build_qnet(algorithm_config("iql_shared", {"encoder": encoder}), dims).module
+    shared = SharedNet(net)
     x = torch.randn(3, 20, 7)
     assert torch.equal(shared(x), net(x))
-    assert torch.equal(shared(x[:, :5]), net(x)[:, :5])
-    with pytest.raises(ValueError, match="SharedMLP: needs a shared"):
-        SharedMLP(build_qnet(algorithm_config("iql", {}), 4, 7, 5).module)
+    assert torch.allclose(shared(x[:, :5]), net(x)[:, :5], atol=1e-6)  # other shapes, other rounding
+    with pytest.raises(ValueError, match="SharedNet: needs a shared"):
+        SharedNet(build_qnet(algorithm_config("iql", {"encoder": encoder}), dims).module)
+
+
+def test_slot_encoder_values_follow_their_slots_when_slots_are_permuted():
+    from arl.algos.encoders import SlotQNet
+
+    torch.manual_seed(0)
+    slots, context = ((0, 1, 2), (3, 4, 5), (6, 7, 8)), (9, 10)
+    net = SlotQNet(slots, context, n_other=3, num_cells=16, depth=2)
+    x = torch.randn(4, 11)
+    perm = [2, 0, 1]
+    y = x.clone()
+    for j, p in enumerate(perm):  # slot j of y is slot perm[j] of x
+        y[:, list(slots[j])] = x[:, list(slots[p])]
+    qx, qy = net(x), net(y)
+    assert qx.shape == (4, 6)
+    assert torch.allclose(qy[:, :3], qx[:, perm], atol=1e-6)  # equivariant slot values
+    assert torch.allclose(qy[:, 3:], qx[:, 3:], atol=1e-6)  # invariant other values
+    assert not torch.allclose(net(x + 0.5 * (torch.arange(11) == 9)), qx)  # the context matters
+
+
+def test_slot_encoder_trains_and_plays_from_its_checkpoint(tmp_path):
+    from arl.cli import main
+
+    run = tmp_path / "run"
+    assert main(["train", "algo=iql", "algo.encoder=slots", "env=site_small", "train.n_envs=2", "train.steps_per_env=8",
+                 "train.iterations=2", "train.eval_every=2", "train.eval_episodes=1", "train.progress=false",
+                 "logger.wandb.mode=disabled", f"output={run}"]) == 0
+    out = tmp_path / "eval"
+    assert main(["benchmark", "algos=[iql]", "env=site_small", f"checkpoint={run}/checkpoints/best.pt", "eval.episodes=1",
+                 "eval.progress=false", f"output={out}"]) == 0
+    env, dims = env_and_dims()
+    assert dims.slots and len(dims.slots) == 8 and not set(sum(dims.slots, ())) & set(dims.context)
+    assert sorted(sum(dims.slots, ()) + dims.context) == list(range(dims.n_obs))
+    with pytest.raises(ConfigError, match="algo.encoder: 'slots' needs the task slots"):
+        build_qnet(algorithm_config("iql", {"encoder": "slots"}), EnvDims(2, 5, 5, 3))

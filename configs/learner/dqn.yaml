@@ -18,3 +18,4 @@ batch_size: 256  # transitions per update
 buffer_size: 50000  # replay capacity
 updates_per_batch: 8  # updates per collected batch
 max_grad_norm: 10.0  # gradient clipping
+encoder: mlp  # mlp: over the flat observation | slots: one encoder shared by the K task slots (algos/encoders.py)
