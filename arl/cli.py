@@ -3,6 +3,7 @@
     arl evaluate algo=ptq env=site10x100 failures=downtime20 eval.episodes=20 eval.seed=0 output=DIR
     arl benchmark env=site10x100 'algos=[ptq,planner,auction,greedy,random]'
     arl benchmark suite=allocation 'algos=[ptq,planner,greedy]'
+    arl benchmark sweep=robustness env=site10x100 'algos=[ptq,planner,greedy]'
     arl render algo=planner env=site10x100 output=episode.gif
     arl evaluate -m eval.seed=0,1,2
     arl train algo=iql env=site10x100 reward=hierarchical seed=0 [resume=RUN_DIR]
@@ -45,11 +46,12 @@ from .evaluation import EvalConfig, evaluate, write_results
 from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, make_policy
 from .suite import Suite, load_suite, write_suite
+from .sweep import Sweep, level_folder, load_sweep, write_sweep
 from .train import Interrupted, Trainer, TrainConfig, TrainingError, last_checkpoint, read_checkpoint
 from .transforms import reward_transform
 
 COMMANDS = ("train", "evaluate", "benchmark", "render")
-GROUPS = ("env", "algo", "failures", "structure", "reward", "suite")
+GROUPS = ("env", "algo", "failures", "structure", "reward", "suite", "sweep")
 
 
 @dataclass
@@ -94,6 +96,7 @@ class Job:
     train: TrainConfig | None = None
     reward_terms: dict[str, Any] | None = None
     suite: Suite | None = None
+    sweep: Sweep | None = None
     skip: dict[str, str] = field(default_factory=dict)  # suite scenario -> why the learned method cannot play it
 
 
@@ -152,6 +155,22 @@ def _suite(command: str, cfg: DictConfig) -> Suite | None:
     return suite
 
 
+def _sweep(command: str, cfg: DictConfig, site: SiteConfig) -> Sweep | None:
+    """The ``sweep=`` of a benchmark, every level of which is checked on the scenario."""
+    if cfg.get("sweep") is None:
+        return None
+    if command != "benchmark":
+        raise UsageError(f"sweep: only arl benchmark runs a sweep (got arl {command})")
+    if cfg.get("suite") is not None:
+        raise UsageError("sweep: a sweep runs on one scenario (drop suite= or sweep=)")
+    try:
+        sweep = load_sweep(OmegaConf.to_container(cfg.sweep, resolve=True))
+        sweep.levels(site)
+    except ConfigError as exc:
+        raise UsageError(str(exc)) from None
+    return sweep
+
+
 def _checkpoint_obs(checkpoint: Path, site: SiteConfig, cfg: DictConfig, command: str) -> tuple[SiteConfig, Suite | None]:
     """The scenario (and suite) with the observation settings a learned agent's checkpoint was
     trained with: an agent sees only the layout it knows, and no method but a learned one reads
@@ -186,6 +205,8 @@ def _team_size_skips(checkpoint: Path, suite: Suite | None) -> dict[str, str]:
 def _default_output(command: str, cfg: DictConfig) -> Path:
     what = "-".join(cfg.algos) if command == "benchmark" else cfg.algo.name
     where = f"suite-{cfg.suite.name}" if cfg.get("suite") is not None else cfg.env.name
+    if cfg.get("sweep") is not None:
+        where = f"sweep-{cfg.sweep.name}-{where}"
     tail = f"{where}-{cfg.failures.name}-{what}-seed{cfg.eval.seed}"
     return Path("outputs") / command / (f"{tail}.gif" if command == "render" else tail)
 
@@ -244,7 +265,7 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
         if command != "render" and output.is_dir() and any(output.iterdir()):
             raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true to write into it)")
     return Job(command, site, algos, ev.episodes, ev.seed, ev.progress, output, cfg.overwrite, cfg, checkpoint, suite=suite,
-               skip=skip)
+               sweep=_sweep(command, cfg, site), skip=skip)
 
 
 def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]], job_num: int | None) -> Job:
@@ -363,6 +384,9 @@ def run_job(job: Job) -> None:
     if job.suite is not None:
         run_suite(job, job.suite)
         return
+    if job.sweep is not None:
+        run_sweep(job, job.sweep)
+        return
     result = _evaluate_all(job, job.site, job.output)
     print(result["table"])
     written = "metrics.json, episodes.csv, table.md, config.yaml" + (", benchmark.png" if job.command == "benchmark" else "")
@@ -393,6 +417,23 @@ def run_suite(job: Job, suite: Suite) -> None:
         print(f"{scenario.name}: done" + (f" ({job.skip[scenario.name]})" if scenario.name in job.skip else ""))
     print(write_suite(job.output, suite, results, job.skip))
     print(f"\nwrote suite.json, suite.md, config.yaml and one folder per scenario to {job.output}")
+
+
+def run_sweep(job: Job, sweep: Sweep) -> None:
+    """Benchmark every method at every level of ``sweep`` (results in ``output/AXIS/LEVEL/``),
+    then the curves (``sweep.csv``, ``sweep.md``, ``AXIS.png``)."""
+    results, played = [], []  # played: (scenario, its evaluations); each axis's scenario-as-is level is played once
+    for axis, value, site in sweep.levels(job.site):
+        out = job.output / level_folder(axis, value)
+        same = next((e for s, e in played if s == site), None)
+        evaluations = _evaluate_all(job, site, out)["evaluations"] if same is None else same
+        if same is not None:
+            write_results(out, evaluations, site.name)
+        played.append((site, evaluations))
+        results.append((axis, value, evaluations))
+        print(f"{axis.name} = {value:g}: done" + (" (the same scenario as an earlier level)" if same is not None else ""))
+    print(write_sweep(job.output, sweep, results))
+    print(f"\nwrote sweep.csv, sweep.md, one figure per axis, config.yaml and one folder per level to {job.output}")
 
 
 # ---------------------------------------------------------------------- entry

@@ -66,3 +66,25 @@ def training_curves(run_dir: Path, path: Path, title: str = "") -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def sweep_curves(rows: Sequence[dict], curves: Sequence[tuple[str, str, str, float]], path: Path, title: str = "") -> None:
+    """One panel per curve (``rows``' column, its label), each method's mean against the fault
+    level with its 95% CI as a band; ``rows`` are one axis's rows of ``arl.sweep.sweep_rows``."""
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    fig, axes = plt.subplots(1, len(curves), figsize=(4.4 * len(curves), 3.4))
+    for ax, (column, _, label, _) in zip(axes, curves):
+        for method in methods:
+            mine = sorted((r for r in rows if r["method"] == method), key=lambda r: r["level"])
+            x = [r["level"] for r in mine]
+            y = [r[column] for r in mine]
+            half = [r[f"{column}_ci95"] for r in mine]
+            ax.plot(x, y, marker="o", markersize=3, label=method)
+            ax.fill_between(x, [a - h for a, h in zip(y, half)], [a + h for a, h in zip(y, half)], alpha=0.2)
+        ax.set_title(label)
+        ax.set_xlabel("fault level")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

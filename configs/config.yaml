@@ -6,6 +6,7 @@ defaults:
   - failures: none
   - structure: null
   - suite: null  # arl benchmark suite=NAME (configs/suite/): every method on every scenario of the suite
+  - sweep: null  # arl benchmark sweep=NAME (configs/sweep/): every method at every level of each fault
   - reward: hierarchical  # used by training (reward transforms); evaluation reports TCT/EC/SR
   - _self_
   - override hydra/job_logging: disabled
