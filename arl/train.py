@@ -27,6 +27,7 @@ import random
 import signal
 import threading
 import time
+import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -257,7 +258,9 @@ class Trainer:
                               progress=False).summary() for site in self.eval_sites]
         if len(summaries) == 1:
             return summaries[0]
-        return {k: float(np.nanmean([s[k] for s in summaries])) for k, v in summaries[0].items() if isinstance(v, float)}
+        with warnings.catch_warnings():  # a figure no scenario has (TCT of none finished) stays NaN
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return {k: float(np.nanmean([s[k] for s in summaries])) for k, v in summaries[0].items() if isinstance(v, float)}
 
     def train(self) -> RunState:
         """Run (or continue) training to ``train.iterations``, or until ``train.time_budget`` is
