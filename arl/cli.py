@@ -6,6 +6,8 @@
     arl benchmark sweep=robustness env=site10x100 'algos=[ptq,planner,greedy]'
     arl render algo=planner env=site10x100 output=episode.gif
     arl evaluate -m eval.seed=0,1,2
+    arl benchmark -m hydra/launcher=joblib hydra.launcher.n_jobs=2 eval.seed=0,1 output=DIR   # jobs in parallel
+    arl collect DIR                                                                         # their results in one table
     arl train algo=iql env=site10x100 reward=hierarchical seed=0 [resume=RUN_DIR]
     arl evaluate algo=iql checkpoint=RUN_DIR/checkpoints/best.pt
 
@@ -34,6 +36,7 @@ from omegaconf.errors import OmegaConfBaseException
 from torchrl.record.loggers import CSVLogger
 
 from .algos.base import decision_context
+from .collect import collect
 from .configs import CONFIG_ROOT, shipped
 from .envs.config import ConfigError, FaultConfig, SiteConfig, load_scenario
 from .envs.core import EnvCore
@@ -507,10 +510,27 @@ def _hydra_entry(command: str) -> None:
     task()
 
 
+def run_collect(folders: list[str]) -> int:
+    """``arl collect DIR [DIR ...]``: each folder's results in one table (``arl/collect.py``)."""
+    if not folders:
+        print("usage: arl collect DIR [DIR ...]  (the output folder of a multirun, a suite or a sweep)", file=sys.stderr)
+        return 2
+    for folder in folders:
+        try:
+            print(collect(Path(folder)))
+        except FileNotFoundError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        print(f"\nwrote collected.csv and collected.md to {folder}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "collect":
+        return run_collect(argv[1:])
     if not argv or argv[0] not in COMMANDS:
-        print(f"usage: arl {{{','.join(COMMANDS)}}} [-m] [key=value ...]\n\n{__doc__}", file=sys.stderr)
+        print(f"usage: arl {{{','.join(COMMANDS)},collect}} [-m] [key=value ...]\n\n{__doc__}", file=sys.stderr)
         return 2
     command, rest = argv[0], argv[1:]
     multirun = any(a in ("-m", "--multirun") for a in rest)
