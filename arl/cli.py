@@ -1,4 +1,5 @@
-"""The ``arl`` command line (Hydra): ``arl train``, ``arl evaluate``, ``arl benchmark``, ``arl render``.
+"""The ``arl`` command line (Hydra): ``arl train``, ``arl evaluate``, ``arl benchmark``, ``arl render``,
+``arl tune``; and ``arl collect`` (plain arguments).
 
     arl evaluate algo=ptq env=site10x100 failures=downtime20 eval.episodes=20 eval.seed=0 output=DIR
     arl benchmark env=site10x100 'algos=[ptq,planner,auction,greedy,random]'
@@ -10,6 +11,7 @@
     arl collect DIR                                                                         # their results in one table
     arl train algo=iql env=site10x100 reward=hierarchical seed=0 [resume=RUN_DIR]
     arl evaluate algo=iql checkpoint=RUN_DIR/checkpoints/best.pt
+    arl tune tune=iql algo=iql env=site10x100 tune.trials=20 train.iterations=200 output=DIR
 
 Every run is validated after composition: a bad name or value stops it with one line naming the
 full key and what is allowed, exit status 2, before anything is written. An existing, non-empty
@@ -18,6 +20,7 @@ output folder (or an existing GIF) is never written into unless ``overwrite=true
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import shlex
 import shutil
@@ -50,11 +53,12 @@ from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, make_policy
 from .suite import Suite, load_suite, write_suite
 from .sweep import Sweep, level_folder, load_sweep, write_sweep
+from .tune import TuneSpec, load_tune, run_study
 from .train import Interrupted, Trainer, TrainConfig, TrainingError, last_checkpoint, read_checkpoint
 from .transforms import reward_transform
 
-COMMANDS = ("train", "evaluate", "benchmark", "render")
-GROUPS = ("env", "algo", "failures", "structure", "reward", "suite", "sweep")
+COMMANDS = ("train", "evaluate", "benchmark", "render", "tune")
+GROUPS = ("env", "algo", "failures", "structure", "reward", "suite", "sweep", "tune")
 
 
 @dataclass
@@ -100,6 +104,7 @@ class Job:
     reward_terms: dict[str, Any] | None = None
     suite: Suite | None = None
     sweep: Sweep | None = None
+    tune: TuneSpec | None = None
     skip: dict[str, str] = field(default_factory=dict)  # suite scenario -> why the learned method cannot play it
 
 
@@ -237,12 +242,12 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
     learned = [name for name, _ in algos if ALGORITHMS[name].learns]
     checkpoint = Path(cfg.checkpoint) if cfg.checkpoint is not None else None
     skip: dict[str, str] = {}
-    if learned and checkpoint is not None and command != "train":
+    if learned and checkpoint is not None and command not in ("train", "tune"):
         site, suite = _checkpoint_obs(checkpoint, site, cfg, command)
-    if command == "train":
+    if command in ("train", "tune"):
         if not learned:
             learners = ", ".join(n for n, spec in ALGORITHMS.items() if spec.learns)
-            raise UsageError(f"algo: {names[0]!r} does not learn (arl train takes: {learners})")
+            raise UsageError(f"algo: {names[0]!r} does not learn (arl {command} takes: {learners})")
     elif learned:
         if checkpoint is None:
             raise UsageError(f"checkpoint: required for the learned algorithm {learned[0]!r} (a .pt file from arl train)")
@@ -257,6 +262,8 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
     ev = build(EvalConfig, OmegaConf.to_container(cfg.eval, resolve=True), "eval")
     if command == "train":
         return _train_job(cfg, site, algos[0], job_num)
+    if command == "tune":
+        return _tune_job(cfg, site, algos[0])
     output = Path(cfg.output) if cfg.output is not None else _default_output(command, cfg)
     if job_num is not None and cfg.output is not None:
         output = output / str(job_num) if command != "render" else output.with_name(f"{output.stem}-{job_num}{output.suffix}")
@@ -271,7 +278,8 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
                sweep=_sweep(command, cfg, site), skip=skip)
 
 
-def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]], job_num: int | None) -> Job:
+def _train_settings(cfg: DictConfig) -> tuple[TrainConfig, dict[str, Any]]:
+    """The validated ``train`` section (with the run's ``seed``) and reward terms of a training job."""
     section = OmegaConf.to_container(cfg.train, resolve=True)
     if "seed" in section:
         raise UsageError("train.seed: not a train field; the run's seed is the top-level seed=N")
@@ -281,6 +289,32 @@ def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any
         reward_transform(terms)
     except ConfigError as exc:
         raise UsageError(str(exc)) from None
+    return train_cfg, terms
+
+
+def _tune_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]]) -> Job:
+    """``arl tune``: the search space (checked against the learner's fields and value ranges) and
+    the trials' training settings."""
+    name, params = algo
+    if cfg.get("tune") is None:
+        raise UsageError(f"tune: give a search space, tune=NAME (allowed: {', '.join(shipped('tune'))}) or a .yaml path")
+    fixed = set(dict(ALGORITHMS[name].defaults))
+    fields = {f.name for f in dataclasses.fields(ALGORITHMS[name].config)} - fixed
+    try:
+        spec = load_tune(OmegaConf.to_container(cfg.tune, resolve=True), fields)
+        for d in spec.space:  # the range's ends and every choice must be values the learner accepts
+            for value in d.choices or ((int(d.low), int(d.high)) if d.integer else (d.low, d.high)):
+                algorithm_config(name, {**params, d.name: value}, prefix=f"tune {spec.name}: space")
+    except ConfigError as exc:
+        raise UsageError(str(exc)) from None
+    train_cfg, terms = _train_settings(cfg)
+    output = Path(cfg.output) if cfg.output is not None else Path("outputs") / "tune" / f"{spec.name}-{name}-{site.name}"
+    return Job("tune", site, [algo], train_cfg.eval_episodes, train_cfg.seed, train_cfg.progress, output, cfg.overwrite, cfg,
+               train=train_cfg, reward_terms=terms, tune=spec)
+
+
+def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]], job_num: int | None) -> Job:
+    train_cfg, terms = _train_settings(cfg)
     mode = cfg.logger.wandb.mode
     if mode not in ("offline", "online", "disabled"):
         raise UsageError(f"logger.wandb.mode: {mode!r} not allowed (allowed: offline, online, disabled)")
@@ -368,11 +402,28 @@ def run_train(job: Job) -> None:
               f"continue with: {_resume_command(job)}")
 
 
+def run_tune(job: Job) -> None:
+    """Run (or continue) a tuning study and report its best parameters (``arl/tune.py``)."""
+    name, params = job.algos[0]
+    job.output.mkdir(parents=True, exist_ok=True)
+    (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
+    study, best = run_study(job.tune, job.site, name, params, job.reward_terms, job.train, job.output)
+    states = [t.state.name.lower() for t in study.get_trials(deepcopy=False)]
+    print(f"study {study.study_name}: " + ", ".join(f"{states.count(s)} {s}" for s in sorted(set(states))))
+    if best is None:
+        print("no trial completed")
+        return
+    print(f"best selection score {study.best_value:.4g} with {best}; wrote {job.output / f'{name}_tuned.yaml'} and trials.csv")
+
+
 # ---------------------------------------------------------------------- commands
 def run_job(job: Job) -> None:
     """Carry out a validated job."""
     if job.command == "train":
         run_train(job)
+        return
+    if job.command == "tune":
+        run_tune(job)
         return
     if job.command == "render":
         name, params = job.algos[0]

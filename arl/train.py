@@ -32,7 +32,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
-from typing import Any, Iterator, Mapping
+from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
 import torch
@@ -168,6 +168,7 @@ class Trainer:
         self.saved_iteration: int | None = None  # the iteration last.pt holds
         self._resume: dict | None = None
         self.loggers = loggers if loggers is not None else [CSVLogger(exp_name="logs", log_dir=str(self.run_dir))]
+        self.on_evaluation: Callable[[RunState], None] | None = None  # called with the state after each evaluation
 
     # ------------------------------------------------------------------ checkpoints
     def meta(self) -> dict:
@@ -306,7 +307,8 @@ class Trainer:
                 progress = self.algo.progress()
                 metrics.update(progress)
                 metrics["train/frames_per_s"] = self.state.frames / max(self.state.wall_s, 1e-9)
-                if self.state.iteration % cfg.eval_every == 0 or self.state.iteration == cfg.iterations:
+                evaluated = self.state.iteration % cfg.eval_every == 0 or self.state.iteration == cfg.iterations
+                if evaluated:
                     summary = self.evaluate()
                     metrics.update({
                         "eval/tct_censored": summary["tct_censored_mean"], "eval/ec": summary["ec_mean"], "eval/sr": summary["sr"],
@@ -318,6 +320,8 @@ class Trainer:
                         self.state.best_score = summary[self.score_key]
                         self.save(self.run_dir / "checkpoints" / "best.pt", full=False)
                 self._log(metrics)
+                if evaluated and self.on_evaluation is not None:  # may raise to end the run (a pruned tuning trial)
+                    self.on_evaluation(self.state)
                 bar.update(1)
                 bar.set_postfix(
                     frames=self.state.frames,

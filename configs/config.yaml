@@ -7,6 +7,7 @@ defaults:
   - structure: null
   - suite: null  # arl benchmark suite=NAME (configs/suite/): every method on every scenario of the suite
   - sweep: null  # arl benchmark sweep=NAME (configs/sweep/): every method at every level of each fault
+  - tune: null  # arl tune tune=NAME (configs/tune/): the search space of a Bayesian tuning study
   - reward: hierarchical  # used by training (reward transforms); evaluation reports TCT/EC/SR
   - _self_
   - override hydra/job_logging: disabled
