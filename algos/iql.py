@@ -35,6 +35,7 @@ from .replay import CompactTensorStorage
 
 ACTION_VALUE = (GROUP, "action_value")
 CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
+ELAPSED = ("next", *event_key(Event.ELAPSED))  # a transition's simulated seconds, shaped like the per-robot reward: gamma's exponent under discounting: time
 
 
 @dataclass
@@ -123,7 +124,7 @@ class ValueLearner(Learner):
         self.loss = self.make_loss(action_spec[AGENT_ACTION], dims.n_agents, dims.state_size)
         self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
         if cfg.discounting == "time":
-            self.loss.value_estimator.set_keys(steps_to_next_obs=self.elapsed_key())
+            self.loss.value_estimator.set_keys(steps_to_next_obs=ELAPSED)
         if dims.padded:  # absent agent slots are no robot's transitions
             self.loss.loss_mask_key = AGENT_PRESENT
         if cfg.target_update == "soft":
@@ -137,11 +138,6 @@ class ValueLearner(Learner):
 
     def make_loss(self, action_spec, n_agents: int, state_size: int) -> LossModule:
         raise NotImplementedError
-
-    def elapsed_key(self) -> tuple[str, ...]:
-        """Where a transition's simulated seconds lie, shaped like the loss's reward: the
-        exponent of ``gamma`` under ``discounting: time``."""
-        return ("next", *event_key(Event.ELAPSED))
 
     # ------------------------------------------------------------------ Learner
     @property

@@ -16,13 +16,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torch import nn
 from torchrl.data import Composite
 
-from ..envs.config import ConfigError
 from ..envs.core import BatchCore, MixtureCore
 
 
@@ -47,10 +45,7 @@ class EnvDims:
     def of(cls, core: BatchCore | MixtureCore, action_spec: Composite | None = None) -> "EnvDims":
         """The sizes of the env over ``core`` (its robots, observation, actions, global state) and
         its observation's slot layout."""
-        try:
-            slots, context = core.slot_layout()
-        except ConfigError:  # no task slots in the observation
-            slots, context = np.zeros((0, 0), dtype=int), np.zeros(0, dtype=int)
+        slots, context = core.slot_layout()
         return cls(core.n_robots, core.obs_size, core.n_actions, core.state_size, action_spec, core.padded,
                    tuple(map(tuple, slots.tolist())), tuple(context.tolist()))
 

@@ -353,13 +353,18 @@ def _resume_command(job: Job) -> str:
     return shlex.join(["arl", "train", *kept, f"resume={job.output}"])
 
 
+def _start_output(job: Job) -> None:
+    """Create the job's output folder and record its resolved ``config.yaml`` there."""
+    job.output.mkdir(parents=True, exist_ok=True)
+    (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
+
+
 def run_train(job: Job) -> None:
     """Train (or resume) a learning algorithm and report its final evaluation. Stopped by SIGINT or
     SIGTERM, it says where the checkpoint is and how to continue, and exits with 130 or 143."""
     name, params = job.algos[0]
     created = not job.output.exists()
-    job.output.mkdir(parents=True, exist_ok=True)
-    (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
+    _start_output(job)
     try:
         trainer = Trainer(job.site, name, algorithm_config(name, params), job.reward_terms, job.train, job.output, loggers=[])
         trainer.loggers = _loggers(job)  # after the checks: a wandb run of a refused job would outlive its folder
@@ -405,8 +410,7 @@ def run_train(job: Job) -> None:
 def run_tune(job: Job) -> None:
     """Run (or continue) a tuning study and report its best parameters (``arl/tune.py``)."""
     name, params = job.algos[0]
-    job.output.mkdir(parents=True, exist_ok=True)
-    (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
+    _start_output(job)
     study, best = run_study(job.tune, job.site, name, params, job.reward_terms, job.train, job.output)
     states = [t.state.name.lower() for t in study.get_trials(deepcopy=False)]
     print(f"study {study.study_name}: " + ", ".join(f"{states.count(s)} {s}" for s in sorted(set(states))))
@@ -433,8 +437,7 @@ def run_job(job: Job) -> None:
         frames = write_episode_gif(core, lambda tr: policy.act(decision_context(core.site, tr, policy.needs_errands)), job.output, seed=job.seed)
         print(f"wrote {job.output} ({frames} frames, {name} on {job.site.name})")
         return
-    job.output.mkdir(parents=True, exist_ok=True)
-    (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
+    _start_output(job)
     if job.suite is not None:
         run_suite(job, job.suite)
         return

@@ -28,9 +28,6 @@ import yaml
 from .configs import config_file, shipped
 from .envs.config import ConfigError
 
-STORAGE_FILE = {"sqlite": "study.db", "journal": "journal.log"}
-
-
 @dataclass(frozen=True)
 class Dimension:
     """One parameter of the search space: a float or int range (``low``, ``high``, ``log``) or a
@@ -62,11 +59,6 @@ class TuneSpec:
     warmup_evaluations: int  # evaluations of a trial before the pruner may stop it
     space: tuple[Dimension, ...]
 
-    def storage_url(self, output: Path) -> str:
-        """The study's storage: an RDB URL as given, else a file in ``output``."""
-        if self.storage not in (None, "journal"):
-            return str(self.storage)
-        return f"sqlite:///{(output / STORAGE_FILE['sqlite']).resolve()}" if self.storage is None else "journal"
 
 
 def _dimension(name: str, entry: Any, where: str) -> Dimension:
@@ -120,8 +112,10 @@ def open_study(spec: TuneSpec, output: Path, study_name: str):
     from optuna.storages.journal import JournalFileBackend
 
     output.mkdir(parents=True, exist_ok=True)
-    url = spec.storage_url(output)
-    storage = JournalStorage(JournalFileBackend(str(output / STORAGE_FILE["journal"]))) if url == "journal" else url
+    if spec.storage == "journal":
+        storage: Any = JournalStorage(JournalFileBackend(str(output / "journal.log")))
+    else:  # an RDB URL as given, by default SQLite in the output folder
+        storage = spec.storage or f"sqlite:///{(output / 'study.db').resolve()}"
     pruner = (optuna.pruners.MedianPruner(n_startup_trials=spec.startup_trials, n_warmup_steps=spec.warmup_evaluations - 1)
               if spec.prune else optuna.pruners.NopPruner())
     sampler = optuna.samplers.TPESampler(seed=spec.seed, n_startup_trials=spec.startup_trials)
@@ -171,7 +165,6 @@ def run_study(spec: TuneSpec, site: Any, algo: str, base_params: Mapping[str, An
               train_cfg: Any, output: Path) -> tuple[Any, dict[str, Any] | None]:
     """Run trials until the study holds ``spec.trials`` finished (complete or pruned) ones, counting
     those of every worker on the same storage; return the study and the best parameters."""
-    import optuna
     from optuna.study import MaxTrialsCallback
     from optuna.trial import TrialState
     from torchrl.record.loggers import CSVLogger

@@ -279,10 +279,10 @@ class ObservationBuilder:
         """Where each candidate slot's features lie in an observation, for encoders that treat the
         K slots alike: ``slots`` (K, F) indices (its s_task features, then with ``use_classes`` its
         block type and mass, with ``use_deliveries`` its depot's free stock) and ``context`` (C,)
-        the indices of every other feature. Raises ``ConfigError`` without ``use_task``."""
+        the indices of every other feature; without ``use_task`` no slots (``(0, 0)``)."""
         o, k = self.cfg.obs, self.k
         if not o.use_task:
-            raise ConfigError("env.obs.use_task: the slot encoder needs the task slots (use_task: true)")
+            return np.zeros((0, 0), dtype=np.int64), np.arange(self.size)
         n_feat = len(TASK_SLOT_FEATURES)
         task0 = self.local_size
         class0 = task0 + self.task_size + self.global_size
