@@ -167,3 +167,16 @@ def test_no_robot_with_a_valid_offer_waits_longer_than_max_wait():
         tr = core.step(actions)
     assert core.site.terminated and policy.stats()["waits"] > 0
     assert longest <= 6.0 + wait_time + 1e-6, longest
+
+
+def test_with_its_suite_parameters_it_keeps_up_with_the_planner_when_robots_outnumber_tasks():
+    """50 robots on the 100-block box: more robots than open tasks. With the teams suite's chosen
+    parameters lookahead is no more than 5% behind the planner (with the allocation suite's, whose
+    robots wait at the structure instead of topping up, it was 40% behind and failed episodes)."""
+    from arl.suite import load_suite
+
+    suite = load_suite("teams")
+    site = next(s.site for s in suite.scenarios if s.name == "paper_50")
+    score = {m: np.mean(evaluate(site, m, lambda m=m: make_policy(m, suite.params[m]), 3, seed=5000,
+                                 progress=False).censored_normalized()) for m in ("planner", "lookahead")}
+    assert score["lookahead"] <= 1.05 * score["planner"], score

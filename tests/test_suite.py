@@ -3,6 +3,7 @@ command line."""
 
 import csv
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,8 @@ from arl.envs.scenarios import TRAIN_SEEDS
 from arl.envs.site import Site
 from arl.evaluation import Evaluation
 from arl.suite import aggregate, leverage, load_suite, suite_names
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def _evaluation(method, tct, bound=100.0, limit=300.0, energy=50_000.0):
@@ -183,3 +186,10 @@ def test_suite_with_a_structure_or_outside_benchmark_is_refused(capsys):
     assert main(["benchmark", "suite=nope"]) == 2
     assert "suite: 'nope' unknown" in capsys.readouterr().err
 
+
+
+@pytest.mark.parametrize("suite, record", [("allocation", "selection.json"), ("teams", "teams/selection.json")])
+def test_each_suite_runs_the_baseline_parameters_selected_on_its_own_seeds(suite, record):
+    chosen = json.loads((ROOT / "results" / "baseline_params" / record).read_text())
+    assert chosen["suite"] == suite and chosen["seed"] != 0  # selection seeds, not the reported eval.seed 0
+    assert load_suite(suite).params == chosen["chosen"]
