@@ -88,3 +88,19 @@ def sweep_curves(rows: Sequence[dict], curves: Sequence[tuple[str, str, str, flo
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def interval_chart(points: Sequence[tuple[str, float, float, float]], path: Path, xlabel: str, title: str = "") -> None:
+    """One horizontal line per (label, point, low, high): a point estimate with its interval,
+    rliable's way of showing an aggregate with its confidence interval."""
+    fig, ax = plt.subplots(figsize=(6.4, 0.5 * len(points) + 1.2))
+    for i, (_, value, low, high) in enumerate(points):
+        ax.plot([low, high], [i, i], color="#5a8fc2", linewidth=6, alpha=0.5, solid_capstyle="butt")
+        ax.plot([value], [i], "o", color="#1f4e79")
+    ax.set_yticks(range(len(points)), [p[0] for p in points])
+    ax.invert_yaxis()
+    ax.set_xlabel(xlabel)
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,19 +1,20 @@
-"""Every notebook's code cells run top to bottom against the recorded results."""
+"""Every notebook in notebooks/ executes top to bottom in quick mode (ARL_QUICK=1), as CI runs them."""
 
-import json
+import os
 from pathlib import Path
 
+import nbformat
 import pytest
+from nbclient import NotebookClient
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_runs(path, monkeypatch, capsys):
-    monkeypatch.chdir(path.parent)
-    cells = json.loads(path.read_text())["cells"]
-    scope: dict = {}
-    for cell in cells:
-        if cell["cell_type"] == "code":
-            exec(compile("".join(cell["source"]), f"{path.name}", "exec"), scope)  # noqa: S102
-    assert "site10x100" in capsys.readouterr().out
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_runs_in_quick_mode(path, monkeypatch):
+    monkeypatch.setenv("ARL_QUICK", "1")
+    monkeypatch.setenv("WANDB_MODE", "disabled")
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]
+    assert not errors
