@@ -193,3 +193,22 @@ def test_each_suite_runs_the_baseline_parameters_selected_on_its_own_seeds(suite
     chosen = json.loads((ROOT / "results" / "baseline_params" / record).read_text())
     assert chosen["suite"] == suite and chosen["seed"] != 0  # selection seeds, not the reported eval.seed 0
     assert load_suite(suite).params == chosen["chosen"]
+
+
+@pytest.mark.parametrize("name", suite_names())
+def test_every_scenario_of_every_shipped_suite_builds(name):
+    suite = load_suite(name)
+    assert suite.doc and all(s.doc for s in suite.scenarios)
+    for scenario in suite.scenarios:
+        Site(scenario.site)
+
+
+def test_the_scalability_grid_is_robots_by_blocks_with_the_site_scaled_by_the_structure():
+    suite = load_suite("scalability")
+    grid = {(s.site.n_robots, Site(s.site).structure.n_blocks): s.site for s in suite.scenarios}
+    assert set(grid) == {(n, b) for n in (5, 10, 20, 50) for b in (50, 100, 300, 1000)}
+    for blocks in (50, 100, 300, 1000):  # the team size changes nothing else
+        layouts = [(grid[n, blocks].site, grid[n, blocks].robot, grid[n, blocks].structure) for n in (5, 10, 20, 50)]
+        assert all(layout == layouts[0] for layout in layouts)
+    assert grid[5, 50].site.size < grid[5, 300].site.size < grid[5, 1000].site.size
+    assert suite.params == load_suite("teams").params
