@@ -177,3 +177,14 @@ def test_training_over_several_team_sizes_takes_a_shared_network_which_then_play
         assert main(["benchmark", "algos=[iql_shared]", "env=site10x100", f"env.n_robots={n}", f"checkpoint={run}/checkpoints/best.pt",
                      "eval.episodes=1", "eval.progress=false", f"output={out}"]) == 0
         assert (out / "metrics.json").exists()
+
+
+def test_the_fault_trained_generalist_draws_every_fault_level_around_the_generalist():
+    faults = load_scenario_distribution("generalist_faults")
+    base = load_scenario_distribution("generalist")
+    assert faults.variants == base.variants and faults.team_sizes == base.team_sizes
+    cfg = load_scenario("site10x100")
+    drawn = [faults.sample(np.random.default_rng(s), like=cfg).faults for s in range(100)]
+    assert {f.downtime_fraction for f in drawn} == {0.0, 0.1, 0.2, 0.3}
+    assert {f.comm_dropout for f in drawn} == {0.0, 0.1, 0.25} and {f.permanent_fraction for f in drawn} == {0.0, 0.1}
+    assert all(base.sample(np.random.default_rng(s), like=cfg).faults.downtime_fraction == 0 for s in range(20))
