@@ -8,7 +8,7 @@ collection it splits the time into the simulation (``BatchCore`` steps and reset
 calls, the replay-buffer writes, the checkpoint writes and the rest: the TorchRL and tensordict
 machinery (the env wrapper, reward transforms, step_mdp, the Collector).
 
-    python benchmarks/train_throughput.py [--env site10x100] [--algo iql] [--iterations 10]
+    python benchmarks/train_throughput.py [--env site10x100] [--algo iql] [--encoder mlp|slots] [--iterations 10]
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ def main() -> None:
     parser.add_argument("--n-envs", type=int, default=8)
     parser.add_argument("--steps-per-env", type=int, default=160)
     parser.add_argument("--updates-per-batch", type=int, default=16)
+    parser.add_argument("--encoder", default="mlp", help="the learner's Q-network encoder (algo.encoder: mlp or slots)")
     parser.add_argument("--output", default="results/train_throughput.json")
     args = parser.parse_args()
     seconds = dict.fromkeys(("update", "evaluate", "sim", "policy", "buffer", "save"), 0.0)
@@ -65,7 +66,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         cfg = TrainConfig(n_envs=args.n_envs, steps_per_env=args.steps_per_env, iterations=args.iterations,
                           eval_every=args.iterations, eval_episodes=2, checkpoint_every=10**9, progress=False)
-        algo = algorithm_config(args.algo, {"updates_per_batch": args.updates_per_batch})
+        algo = algorithm_config(args.algo, {"updates_per_batch": args.updates_per_batch, "encoder": args.encoder})
         trainer = Trainer(load_scenario(args.env), args.algo, algo, PAPER, cfg, Path(tmp), loggers=[])
         evaluate = clocked(trainer.evaluate, "evaluate")
 
@@ -87,6 +88,7 @@ def main() -> None:
     row = {
         "env": args.env,
         "algo": args.algo,
+        "encoder": args.encoder,
         "n_envs": args.n_envs,
         "frames": state.frames,
         "updates": state.updates,

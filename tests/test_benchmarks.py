@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -17,10 +19,11 @@ def run(script, *args, tmp_path):
     return json.loads(out.read_text())
 
 
-def test_train_throughput_runs(tmp_path):
+@pytest.mark.parametrize("encoder", ["mlp", "slots"])
+def test_train_throughput_runs(tmp_path, encoder):
     row = run("train_throughput.py", "--env", "site_small", "--iterations", "2", "--steps-per-env", "8",
-              "--updates-per-batch", "2", tmp_path=tmp_path)
-    assert row["frames"] == 2 * 8 * 8 and row["frames_per_s"] > 0
+              "--updates-per-batch", "2", "--encoder", encoder, tmp_path=tmp_path)
+    assert row["frames"] == 2 * 8 * 8 and row["frames_per_s"] > 0 and row["encoder"] == encoder
     assert {"sim", "policy", "buffer", "save", "update"} <= set(row["split_s"])
 
 
