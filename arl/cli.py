@@ -51,7 +51,7 @@ from .envs.structure import StructureError
 from .evaluation import EvalConfig, evaluate, write_results
 from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, make_policy
-from .suite import Suite, load_suite, write_suite
+from .suite import Suite, load_suite, suite_params, write_suite
 from .sweep import Sweep, level_folder, load_sweep, write_sweep
 from .tune import TuneSpec, load_tune, run_study
 from .train import Interrupted, Trainer, TrainConfig, TrainingError, last_checkpoint, read_checkpoint
@@ -163,6 +163,19 @@ def _suite(command: str, cfg: DictConfig) -> Suite | None:
     return suite
 
 
+def _chosen_params(cfg: DictConfig, suite: Suite | None) -> dict[str, dict[str, Any]]:
+    """The methods' parameters chosen for the job's suite, or with ``params=SUITE`` for that suite
+    outside it (a single scenario, a sweep); {} with neither."""
+    if cfg.get("params") is None:
+        return suite.params if suite is not None else {}
+    if suite is not None:
+        raise UsageError("params: a suite brings its own chosen parameters (drop params= or suite=)")
+    try:
+        return suite_params(str(cfg.params))
+    except ConfigError as exc:
+        raise UsageError(f"params: {exc}") from None
+
+
 def _sweep(command: str, cfg: DictConfig, site: SiteConfig) -> Sweep | None:
     """The ``sweep=`` of a benchmark, every level of which is checked on the scenario."""
     if cfg.get("sweep") is None:
@@ -235,8 +248,9 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
     else:
         names = [cfg.algo.name]
     algos = []
+    chosen = _chosen_params(cfg, suite)
     for name in names:
-        params = {**_algo_params(cfg, name), **(suite.params.get(name, {}) if suite is not None else {})}
+        params = {**_algo_params(cfg, name), **chosen.get(name, {})}
         algorithm_config(name, params, prefix="algo" if command != "benchmark" else f"algo/{name}")
         algos.append((name, params))
     learned = [name for name, _ in algos if ALGORITHMS[name].learns]

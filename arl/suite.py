@@ -68,6 +68,24 @@ def _suite_path(name_or_path: str | Path) -> Path:
     return path
 
 
+def _params(data: Mapping[str, Any], label: str) -> dict[str, dict[str, Any]]:
+    """A suite's validated ``params`` (following a reference to another suite's)."""
+    params = data.get("params") or {}
+    if isinstance(params, str):  # the parameters chosen for another suite
+        params = yaml.safe_load(_suite_path(params).read_text()).get("params") or {}
+    params = {str(m): dict(p) for m, p in params.items()}
+    for method, fields in params.items():
+        algorithm_config(method, fields, prefix=f"suite {label}: params.{method}")
+    return params
+
+
+def suite_params(suite: str | Path) -> dict[str, dict[str, Any]]:
+    """The parameters chosen for a shipped suite (or a suite YAML), per method: what
+    ``arl benchmark params=SUITE`` gives the methods of a benchmark outside that suite."""
+    path = _suite_path(suite)
+    return _params(yaml.safe_load(path.read_text()) or {}, path.stem)
+
+
 def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | None = None,
                faults: Mapping[str, Any] | None = None) -> Suite:
     """The validated suite from a shipped name, a YAML path or the YAML's mapping (as Hydra
@@ -80,12 +98,7 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
         data, label = yaml.safe_load(path.read_text()), path.stem
     if not isinstance(data, Mapping) or not isinstance(data.get("scenarios"), Mapping) or not data["scenarios"]:
         raise ConfigError(f"suite {label}: must hold a mapping with a non-empty 'scenarios' mapping")
-    params = data.get("params") or {}
-    if isinstance(params, str):  # the parameters chosen for another suite
-        params = yaml.safe_load(_suite_path(params).read_text()).get("params") or {}
-    params = {str(m): dict(p) for m, p in params.items()}
-    for method, fields in params.items():
-        algorithm_config(method, fields, prefix=f"suite {label}: params.{method}")
+    params = _params(data, label)
     scenarios = []
     for name, entry in data["scenarios"].items():
         where = f"suite {label}: scenarios.{name}"

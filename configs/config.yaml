@@ -18,6 +18,7 @@ defaults:
 # structure=gen:FAMILY/NAME:VALUE/... generates one (arl/envs/generators.py).
 structure_file: null
 algos: [ptq, planner, auction, greedy, random]  # the methods `arl benchmark` compares
+params: null  # arl benchmark without a suite: give each method the parameters chosen for this suite (e.g. allocation)
 eval:
   episodes: 20  # episodes per method; every method gets the same episode seeds
   seed: 0  # the episode seeds derive from it

@@ -212,3 +212,18 @@ def test_the_scalability_grid_is_robots_by_blocks_with_the_site_scaled_by_the_st
         assert all(layout == layouts[0] for layout in layouts)
     assert grid[5, 50].site.size < grid[5, 300].site.size < grid[5, 1000].site.size
     assert suite.params == load_suite("teams").params
+
+
+def test_params_gives_a_benchmark_outside_the_suite_the_parameters_chosen_for_it(capsys):
+    from arl.cli import _compose, build_job
+
+    job = build_job("benchmark", _compose(["env=site_small", "algos=[lookahead,cbba,random]", "params=allocation"]))
+    chosen = load_suite("allocation").params
+    algos = dict(job.algos)
+    assert algos["lookahead"]["horizon"] == chosen["lookahead"]["horizon"] == 10.0
+    assert {k: algos["cbba"][k] for k in chosen["cbba"]} == chosen["cbba"]
+    assert dict(build_job("benchmark", _compose(["env=site_small", "algos=[lookahead]"])).algos)["lookahead"]["horizon"] == 20.0
+    for bad, message in ((["params=nope"], "params: suite: 'nope' unknown"),
+                         (["params=allocation", "suite=smoke"], "params: a suite brings its own")):
+        assert main(["benchmark", "env=site_small", "algos=[lookahead]", *bad]) == 2
+        assert message in capsys.readouterr().err
