@@ -104,3 +104,27 @@ def interval_chart(points: Sequence[tuple[str, float, float, float]], path: Path
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def scale_curves(rows: Sequence[dict], columns: Sequence[tuple[str, str]], path: Path, title: str = "") -> None:
+    """Each method's ``columns`` (row key, label) against the team size (log axes for time): one
+    column of panels per block count; ``rows`` are ``arl.scalability.scalability_rows``."""
+    sizes = sorted({r["blocks"] for r in rows})
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    fig, axes = plt.subplots(len(columns), len(sizes), figsize=(3.6 * len(sizes), 2.8 * len(columns)), squeeze=False)
+    for j, blocks in enumerate(sizes):
+        for i, (column, label) in enumerate(columns):
+            ax = axes[i][j]
+            for method in methods:
+                mine = sorted((r for r in rows if r["blocks"] == blocks and r["method"] == method), key=lambda r: r["robots"])
+                ax.plot([r["robots"] for r in mine], [r[column] for r in mine], marker="o", markersize=3, label=method)
+            ax.set_xscale("log")
+            if column.endswith("_ms"):
+                ax.set_yscale("log")
+            ax.set_title(f"{blocks} blocks: {label}", fontsize=9)
+            ax.set_xlabel("robots")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

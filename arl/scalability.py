@@ -1,0 +1,71 @@
+"""Scalability (issue 11 §3): a suite benchmark over a grid of team sizes × structure sizes
+(``configs/suite/scalability.yaml``) read back as curves against the team size, one per structure
+size: normalized censored TCT, EC, SR and the wall time of one decision of each method (a central
+planner's solve grows with robots × tasks; a decentralized policy's should not).
+
+    python -m arl.scalability results/scalability/DIR   # after arl benchmark suite=scalability ... output=DIR
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+from .envs.site import Site
+from .plots import scale_curves
+from .suite import load_suite
+
+COLUMNS = (("tct_norm", "tct_censored_normalized_mean", "norm. TCT", 1.0), ("ec_kj", "ec_mean", "EC (kJ)", 1e-3),
+           ("sr", "sr", "SR (%)", 1.0), ("decision_ms", "decision_ms_mean", "decision (ms)", 1.0))
+
+
+def scalability_rows(folder: Path) -> list[dict]:
+    """One row per scenario and method of a suite benchmark's folder, with the scenario's team size
+    and block count (from the suite the folder names)."""
+    info = json.loads((folder / "suite.json").read_text())
+    rows = []
+    for scenario in load_suite(info["suite"]).scenarios:
+        path = folder / scenario.name / "metrics.json"
+        if not path.exists():
+            continue
+        robots, blocks = scenario.site.n_robots, Site(scenario.site).structure.n_blocks
+        if any(r["robots"] == robots and r["blocks"] == blocks for r in rows):
+            raise ValueError(f"suite {info['suite']}: two scenarios have {robots} robots and {blocks} blocks (not a grid)")
+        for m in json.loads(path.read_text())["methods"]:
+            rows.append({"scenario": scenario.name, "robots": robots, "blocks": blocks, "method": m["method"],
+                         **{col: scale * m[key] for col, key, _, scale in COLUMNS}})
+    return rows
+
+
+def scalability_table(rows: list[dict]) -> str:
+    """Markdown: per block count, a table of each method's normalized TCT and decision time per team size."""
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    value = {(r["blocks"], r["robots"], r["method"]): r for r in rows}
+    lines = ["Per cell: normalized censored TCT / wall time of one decision (ms); — where the method did not play."]
+    for blocks in sorted({r["blocks"] for r in rows}):
+        lines += ["", f"### {blocks} blocks", "", "| robots | " + " | ".join(methods) + " |", "|---|" + "---|" * len(methods)]
+        for robots in sorted({r["robots"] for r in rows if r["blocks"] == blocks}):
+            cells = [f"{value[blocks, robots, m]['tct_norm']:.3f} / {value[blocks, robots, m]['decision_ms']:.2f}"
+                     if (blocks, robots, m) in value else "—" for m in methods]
+            lines.append(f"| {robots} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def write_scalability(folder: Path) -> str:
+    """``scalability.csv``, ``scalability.md`` and ``scalability.png`` in ``folder``; returns the markdown."""
+    rows = scalability_rows(folder)
+    with open(folder / "scalability.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    text = scalability_table(rows)
+    (folder / "scalability.md").write_text(text + "\n")
+    scale_curves(rows, [(col, label) for col, _, label, _ in COLUMNS], folder / "scalability.png",
+                 title=f"scalability ({folder.name})")
+    return text
+
+
+if __name__ == "__main__":
+    print(write_scalability(Path(sys.argv[1])))
