@@ -6,10 +6,11 @@ learner, the scenario distribution, the training budget), one list of overrides 
 training seeds, the test suite with its episodes and evaluation seed, the reference variant and the
 classical methods shown for context. Each (variant, seed) is an ``arl train`` run in
 ``OUTPUT/VARIANT/seed_S/`` whose ``best.pt`` ``arl benchmark suite=...`` then plays in
-``.../eval/``; the classical methods play the same suite once, in ``OUTPUT/classical/``. A run or
-an evaluation whose outputs exist is not repeated, so a study interrupted or extended with seeds
-continues where it stopped. ``quick`` (a mapping of the same keys) replaces them for a smoke run
-of the same code path.
+``.../eval/``; the classical methods play the same suite once, in ``OUTPUT/classical/``. A run
+whose ``best.pt`` exists, or an evaluation whose ``suite.json`` does, is not repeated, so a study
+interrupted or extended with seeds continues where it stopped. ``quick`` (a mapping of the same
+keys) replaces them for a smoke run of the same code path. Every statistic is over the scenarios
+that every variant and classical method played.
 
 Outputs: ``ablation.csv`` (one row per variant, seed and scenario: normalized censored TCT, EC,
 SR), ``ablation.md`` (per variant: the interquartile mean over seeds and scenarios with its
@@ -149,7 +150,7 @@ def run_ablation(ab: Ablation, output: str | Path) -> list[dict]:
             run = run_folder(output, variant, seed)
             best = run / "checkpoints" / "best.pt"
             if not best.exists():
-                _arl(["train", *ab.base, *overrides, f"seed={seed}", "train.progress=false", f"output={run}"])
+                _arl(["train", *ab.base, *overrides, f"seed={seed}", "train.progress=false", "overwrite=true", f"output={run}"])
             _evaluation(run / "eval", ab, [ab.algo], [f"checkpoint={best}"])
     if ab.classical:
         _evaluation(output / "classical", ab, ab.classical)
@@ -188,28 +189,36 @@ def ablation_rows(ab: Ablation, output: Path) -> list[dict]:
     return rows
 
 
-def score_matrix(rows: Sequence[dict], label: str, key: str = "tct_norm") -> tuple[np.ndarray, list[str]]:
-    """``(seeds, scenarios)`` scores of one variant and the scenario order."""
+def common_scenarios(rows: Sequence[dict]) -> list[str]:
+    """The scenarios every variant and classical method of ``rows`` played (a learned agent skips
+    those with another team size)."""
+    played = [{r["scenario"] for r in rows if r["variant"] == v} for v in dict.fromkeys(r["variant"] for r in rows)]
+    return sorted(set.intersection(*played))
+
+
+def score_matrix(rows: Sequence[dict], label: str, scenarios: Sequence[str], key: str = "tct_norm") -> np.ndarray:
+    """``(seeds, scenarios)`` values of ``key`` for one variant."""
     mine = [r for r in rows if r["variant"] == label]
-    scenarios = sorted({r["scenario"] for r in mine})
     seeds = sorted({r["seed"] for r in mine}, key=str)
     value = {(r["seed"], r["scenario"]): r[key] for r in mine}
-    return np.array([[value[(s, c)] for c in scenarios] for s in seeds]), scenarios
+    return np.array([[value[(s, c)] for c in scenarios] for s in seeds])
 
 
 def summarize(ab: Ablation, rows: Sequence[dict]) -> list[dict]:
-    """Per variant (then per classical method): IQM over seeds × scenarios with its stratified
-    bootstrap 95% CI, the mean and std of the per-seed means, mean EC and SR, and Welch's test of
-    the per-seed means against the reference variant (p is NaN with fewer than two seeds)."""
-    ref = score_matrix(rows, ab.reference)[0].mean(axis=1)
+    """Per variant (then per classical method), over the scenarios all of them played: IQM over
+    seeds × scenarios with its stratified bootstrap 95% CI, the mean and std of the per-seed means,
+    mean EC and SR, and Welch's test of the per-seed means against the reference variant (p is NaN
+    with fewer than two seeds)."""
+    scenarios = common_scenarios(rows)
+    ref = score_matrix(rows, ab.reference, scenarios).mean(axis=1)
     out = []
     for label in [*ab.variants, *ab.classical]:
-        scores, _ = score_matrix(rows, label)
+        scores = score_matrix(rows, label, scenarios)
         per_seed = scores.mean(axis=1)
         lo, hi = stratified_bootstrap_ci(scores, iqm)
         t, p = welch_test(per_seed, ref) if label != ab.reference and len(per_seed) > 1 and len(ref) > 1 else (np.nan, np.nan)
-        ec = score_matrix(rows, label, "ec_kj")[0]
-        sr = score_matrix(rows, label, "sr")[0]
+        ec = score_matrix(rows, label, scenarios, "ec_kj")
+        sr = score_matrix(rows, label, scenarios, "sr")
         out.append({"variant": label, "seeds": len(per_seed), "iqm": iqm(scores), "ci_low": lo, "ci_high": hi,
                     "mean": float(per_seed.mean()), "std": float(per_seed.std(ddof=1)) if len(per_seed) > 1 else 0.0,
                     "ec_kj": float(ec.mean()), "sr": float(sr.mean()), "welch_t": t, "welch_p": p,
@@ -217,10 +226,11 @@ def summarize(ab: Ablation, rows: Sequence[dict]) -> list[dict]:
     return out
 
 
-def ablation_table(ab: Ablation, summary: Sequence[dict]) -> str:
+def ablation_table(ab: Ablation, summary: Sequence[dict], scenarios: Sequence[str]) -> str:
     """Markdown of :func:`summarize`'s rows."""
     lines = [f"Ablation `{ab.name}` of `{ab.algo}`: {len(ab.seeds)} training seeds per variant, suite `{ab.suite}`, "
-             f"{ab.episodes} episodes per scenario on eval.seed {ab.eval_seed}. Score: normalized censored TCT "
+             f"{ab.episodes} episodes per scenario on eval.seed {ab.eval_seed}, over the scenarios every row played "
+             f"({', '.join(scenarios)}). Score: normalized censored TCT "
              "(lower is better); IQM over seeds × scenarios with a stratified bootstrap 95% CI; mean ± std of the "
              f"per-seed means; Welch's test of the per-seed means against `{ab.reference}`.", "",
              "| variant | seeds | IQM [95% CI] | mean ± std | EC (kJ) | SR (%) | Welch vs reference (t, p) |",
@@ -242,7 +252,7 @@ def write_ablation(ab: Ablation, output: Path, rows: Sequence[dict]) -> str:
         writer.writeheader()
         writer.writerows(rows)
     summary = summarize(ab, rows)
-    text = ablation_table(ab, summary)
+    text = ablation_table(ab, summary, common_scenarios(rows))
     (output / "ablation.md").write_text(text)
     interval_chart([(s["variant"], s["iqm"], s["ci_low"], s["ci_high"]) for s in summary], output / "ablation.png",
                    xlabel="normalized censored TCT (IQM, 95% CI)", title=f"ablation {ab.name} ({ab.algo}, suite {ab.suite})")

@@ -46,6 +46,7 @@ def test_summary_statistics_on_hand_made_rows():
     rows = [{"variant": v, "seed": s, "scenario": c, "tct_norm": base + s * 0.1 + j, "ec_kj": 1.0, "sr": 100.0}
             for v, base in (("a", 1.0), ("b", 2.0)) for s in (0, 1, 2) for j, c in enumerate(("x", "y"))]
     rows += [{"variant": "ptq", "seed": "-", "scenario": c, "tct_norm": 3.0, "ec_kj": 2.0, "sr": 50.0} for c in ("x", "y")]
+    rows.append({"variant": "ptq", "seed": "-", "scenario": "z", "tct_norm": 99.0, "ec_kj": 2.0, "sr": 0.0})  # only ptq played z
     out = {s["variant"]: s for s in summarize(ab, rows)}
     # a: per-seed means 1.5, 1.6, 1.7; b is a shifted by exactly 1
     assert out["a"]["mean"] == pytest.approx(1.6) and out["a"]["std"] == pytest.approx(0.1)
@@ -53,4 +54,4 @@ def test_summary_statistics_on_hand_made_rows():
     assert out["b"]["welch_t"] > 0 and out["b"]["welch_p"] < 0.001
     assert out["a"]["ci_low"] <= out["a"]["iqm"] <= out["a"]["ci_high"]
     assert out["a"]["iqm"] == pytest.approx(1.6)  # the middle half of {1, 1.1, 1.2, 2, 2.1, 2.2}: 1.2, 2 (and halves of 1.1, 2.1)
-    assert out["ptq"]["classical"] and out["ptq"]["seeds"] == 1 and out["ptq"]["sr"] == 50.0
+    assert out["ptq"]["classical"] and out["ptq"]["seeds"] == 1 and out["ptq"]["sr"] == 50.0 and out["ptq"]["mean"] == 3.0
