@@ -150,7 +150,28 @@ suite:
         depot_supply: nearest
       robot:
         reach: 2.8
-  params: allocation
+  params:
+    ptq:
+      recharge_below: 0.1
+      recharge_when_idle: true
+    greedy:
+      recharge_below: 0.1
+      recharge_when_idle: true
+    auction:
+      recharge_below: 0.2
+      recharge_when_idle: true
+    planner:
+      replan_interval: 0.0
+      recharge_below: 0.2
+      recharge_when_idle: true
+    lookahead:
+      horizon: 10.0
+      recharge_below: 0.1
+      recharge_when_idle: true
+    cbba:
+      bundle_length: 3
+      recharge_below: 0.1
+      recharge_when_idle: true
 reward:
   name: hierarchical
   terms:
@@ -196,4 +217,4 @@ logger:
     mode: offline
     project: arl-dta
 output: results/generalist/iql_shared/eval-teams
-overwrite: false
+overwrite: true
