@@ -12,7 +12,7 @@ command again, or in several processes at once, continues the same study.
 
 Outputs: ``OUTPUT/trials/<number>/`` (each trial's run folder), ``OUTPUT/trials.csv`` (every trial's
 state, score and parameters), and ``OUTPUT/<algo>_tuned.yaml``, the best parameters as a
-``configs/algo/`` file.
+``configs/tuned/`` file: ``arl train algo=iql tuned=NAME`` lays them over the algorithm's fields.
 """
 
 from __future__ import annotations
@@ -154,9 +154,10 @@ def write_summary(study: Any, output: Path, algo: str, defaults: Mapping[str, An
     if not complete:
         return None
     best = min(complete, key=lambda t: t.value)
-    head = (f"# Tuned by `arl tune` ({len(complete)} completed trials of {len(trials)}; best: trial {best.number}, "
-            f"selection score {best.value:.4g}). Copy to configs/algo/ to use as algo=NAME.\n")
-    body = {"defaults": ["/learner/dqn@_here_", "_self_"], "name": algo, **{k: v for k, v in best.params.items() if k in defaults}}
+    head = (f"# @package algo\n# The parameters of {algo} tuned by `arl tune` ({len(complete)} completed trials of "
+            f"{len(trials)}; best: trial {best.number}, selection score {best.value:.4g}).\n# Copy to "
+            f"configs/tuned/NAME.yaml and use with: algo={algo} tuned=NAME (laid over the algo's own fields).\n")
+    body = {k: v for k, v in best.params.items() if k in defaults}
     (output / f"{algo}_tuned.yaml").write_text(head + yaml.safe_dump(body, sort_keys=False))
     return dict(best.params)
 

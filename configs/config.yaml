@@ -3,6 +3,7 @@
 defaults:
   - env: site10x100
   - algo: ptq
+  - tuned: null  # tuned=NAME (configs/tuned/): learner parameters found by arl tune, laid over algo
   - failures: none
   - structure: null
   - suite: null  # arl benchmark suite=NAME (configs/suite/): every method on every scenario of the suite

@@ -9,7 +9,7 @@ import optuna
 import pytest
 import yaml
 
-from arl.cli import UsageError, main, validate_command_line
+from arl.cli import UsageError, _compose, main, validate_command_line
 from arl.envs.config import ConfigError
 from arl.registry import algorithm_config
 from arl.tune import load_tune, open_study, reporter, tune_from_dict
@@ -44,10 +44,14 @@ def test_a_study_from_the_command_line_writes_trials_and_the_tuned_config_and_co
     rows = list(csv.DictReader(open(out / "trials.csv")))
     assert len(rows) == 2 and {r["state"] for r in rows} <= {"complete", "pruned"} and rows[0]["state"] == "complete"
     assert all(1e-4 <= float(r["lr"]) <= 1e-2 and r["num_cells"] in ("16", "32") for r in rows)
-    tuned = yaml.safe_load((out / "iql_tuned.yaml").read_text())
-    assert tuned["defaults"] == ["/learner/dqn@_here_", "_self_"] and tuned["name"] == "iql"
-    params = {k: v for k, v in tuned.items() if k not in ("defaults", "name")}
-    assert set(params) == {"lr", "num_cells"} and algorithm_config("iql", params).lr == params["lr"]
+    text = (out / "iql_tuned.yaml").read_text()
+    params = yaml.safe_load(text)
+    assert text.startswith("# @package algo\n") and set(params) == {"lr", "num_cells"}
+    assert algorithm_config("iql", params).lr == params["lr"]
+    (tmp_path / "search" / "tuned").mkdir(parents=True)  # as if copied to configs/tuned/mine.yaml
+    (tmp_path / "search" / "tuned" / "mine.yaml").write_text(text)
+    composed = _compose(["algo=iql", "tuned=mine", f"hydra.searchpath=[file://{tmp_path / 'search'}]"]).algo
+    assert composed.name == "iql" and composed.lr == params["lr"] and composed.num_cells == params["num_cells"]
     assert (out / "study.db").exists() and (out / "trials" / "0" / "checkpoints" / "best.pt").exists()
     assert main(["tune", "tune=smoke", "tune.trials=3", *ARGS, f"output={out}"]) == 0  # the same study, one more trial
     assert len(list(csv.DictReader(open(out / "trials.csv")))) == 3
