@@ -48,7 +48,7 @@ from .envs.schema import build, check_value
 from .envs.site import Site
 from .envs.generators import SPEC_PREFIX
 from .envs.structure import StructureError
-from .evaluation import EvalConfig, evaluate, write_results
+from .evaluation import EvalConfig, evaluate, read_finished, write_results
 from .plots import bar_chart, training_curves
 from .registry import ALGORITHMS, algorithm_config, make_policy
 from .suite import Suite, load_suite, suite_params, write_suite
@@ -278,6 +278,8 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
         return _train_job(cfg, site, algos[0], job_num)
     if command == "tune":
         return _tune_job(cfg, site, algos[0])
+    if cfg.resume is not None:
+        return _resumed_benchmark(command, cfg, site, algos, ev, checkpoint, suite, skip)
     output = Path(cfg.output) if cfg.output is not None else _default_output(command, cfg)
     if job_num is not None and cfg.output is not None:
         output = output / str(job_num) if command != "render" else output.with_name(f"{output.stem}-{job_num}{output.suffix}")
@@ -290,6 +292,29 @@ def build_job(command: str, cfg: DictConfig, job_num: int | None = None) -> Job:
             raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true to write into it)")
     return Job(command, site, algos, ev.episodes, ev.seed, ev.progress, output, cfg.overwrite, cfg, checkpoint, suite=suite,
                sweep=_sweep(command, cfg, site), skip=skip)
+
+
+RUN_KEYS = ("output", "overwrite", "resume")  # config keys that name where a job writes, not what it measures
+
+
+def _resumed_benchmark(command: str, cfg: DictConfig, site: SiteConfig, algos: list, ev: EvalConfig,
+                       checkpoint: Path | None, suite: Suite | None, skip: dict[str, str]) -> Job:
+    """A suite or sweep benchmark that continues in the folder of an interrupted one: the same
+    configuration (all but where it writes), its finished scenarios or levels read back."""
+    sweep = _sweep(command, cfg, site)
+    if command != "benchmark" or (suite is None and sweep is None):
+        raise UsageError("resume: continues an interrupted suite or sweep benchmark (give suite= or sweep=), or an arl train run")
+    folder = Path(cfg.resume)
+    saved_path = folder / "config.yaml"
+    if not saved_path.is_file():
+        raise UsageError(f"resume: {saved_path} not found (give the output folder of an arl benchmark run)")
+    saved = OmegaConf.to_container(OmegaConf.load(saved_path), resolve=True)
+    now = OmegaConf.to_container(cfg, resolve=True)
+    for key in sorted(set(saved) | set(now)):
+        if key not in RUN_KEYS and saved.get(key) != now.get(key):
+            raise UsageError(f"resume: {key} differs from the run in {folder} (continue it with the same settings)")
+    return Job(command, site, algos, ev.episodes, ev.seed, ev.progress, folder, True, cfg, checkpoint, suite=suite,
+               sweep=sweep, skip=skip, resume=folder)
 
 
 def _train_settings(cfg: DictConfig) -> tuple[TrainConfig, dict[str, Any]]:
@@ -467,9 +492,14 @@ def run_job(job: Job) -> None:
 def _evaluate_all(job: Job, site: SiteConfig, out: Path) -> dict:
     """Every method of the job on ``site`` (a learned one unless it skips the scenario), on the
     job's seeds; results (and a benchmark's chart) written to ``out``."""
+    played = [(name, params) for name, params in job.algos if not (ALGORITHMS[name].learns and site.name in job.skip)]
+    if job.resume is not None:
+        done = read_finished(out, [name for name, _ in played], job.episodes)
+        if done is not None:
+            return {"evaluations": done}
     evaluations = [
         evaluate(site, name, lambda n=name, p=params: make_policy(n, p, job.checkpoint, site), job.episodes, job.seed, job.progress)
-        for name, params in job.algos if not (ALGORITHMS[name].learns and site.name in job.skip)
+        for name, params in played
     ]
     if not evaluations:
         return {"evaluations": []}

@@ -218,6 +218,22 @@ def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
     return "\n".join(lines)
 
 
+def read_finished(out: Path, methods: Sequence[str], episodes: int) -> list[Evaluation] | None:
+    """The evaluations :func:`write_results` left in ``out``, if they hold exactly ``methods`` with
+    ``episodes`` episodes each (a finished scenario of an interrupted run); ``None`` otherwise."""
+    if not (out / "metrics.json").is_file() or not (out / "episodes.csv").is_file():
+        return None
+    summaries = json.loads((out / "metrics.json").read_text())["methods"]
+    if [m["method"] for m in summaries] != list(methods) or any(m["episodes"] != episodes for m in summaries):
+        return None
+    evaluations = {name: Evaluation(name) for name in methods}
+    with open(out / "episodes.csv", newline="") as fh:
+        for row in csv.DictReader(fh):
+            evaluations[row["method"]].rows.append(
+                {k: v if k == "method" else float(v) for k, v in row.items() if v != ""})
+    return list(evaluations.values())
+
+
 def write_results(out: Path, evaluations: Sequence[Evaluation], scenario: str) -> dict:
     """Write ``metrics.json`` (per-method summaries), ``episodes.csv`` and ``table.md``."""
     out.mkdir(parents=True, exist_ok=True)

@@ -26,7 +26,7 @@ eval:
   progress: true  # show a progress bar over episodes
 seed: 0  # arl train: seeds the networks, exploration and the training episodes
 checkpoint: null  # evaluate / benchmark / render a learned algorithm (iql, iql_shared) from this file
-resume: null  # arl train: continue the run in this folder from its checkpoints/last.pt
+resume: null  # arl train: continue the run in this folder from its checkpoints/last.pt; arl benchmark (suite/sweep): finish an interrupted one
 train:  # arl train (arl/train.py TrainConfig)
   n_envs: 8  # sites stepped together: one policy call serves all their robots
   steps_per_env: 32  # decision epochs per site per iteration (each iteration starts fresh episodes)

@@ -158,6 +158,32 @@ def test_benchmark_suite_from_the_command_line(tmp_path, capsys):
     assert data["aggregate"][0]["scenarios"] == 3
 
 
+def test_an_interrupted_suite_resumes_where_it_stopped_and_gives_the_same_aggregate(tmp_path, capsys, monkeypatch):
+    args = ["benchmark", "suite=smoke", "algos=[ptq,greedy]", "eval.episodes=2", "eval.progress=false"]
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    assert main([*args, f"output={full}"]) == 0
+    assert main([*args, f"output={cut}"]) == 0
+    (cut / "suite.json").unlink()
+    for name in ("small_dynamic", "small_pair"):  # as if stopped during small_dynamic
+        for f in (cut / name).iterdir():
+            f.unlink()
+    (cut / "small_dynamic" / "metrics.json").write_text('{"scenario": "small_dynamic", "methods": [{"method": "ptq", "episodes": 1}]}')
+    played = []
+    import arl.cli as cli
+    real = cli.evaluate
+    monkeypatch.setattr(cli, "evaluate", lambda site, name, *a: played.append((site.name, name)) or real(site, name, *a))
+    assert main([*args, f"resume={cut}"]) == 0
+    assert played == [(s, m) for s in ("small_dynamic", "small_pair") for m in ("ptq", "greedy")]  # small is read back
+    assert json.loads((cut / "suite.json").read_text())["aggregate"] == json.loads((full / "suite.json").read_text())["aggregate"]
+    capsys.readouterr()
+    assert main(["benchmark", "suite=smoke", "algos=[ptq,greedy]", "eval.episodes=3", "eval.progress=false", f"resume={cut}"]) == 2
+    assert "resume: eval differs" in capsys.readouterr().err
+    assert main(["benchmark", "env=site_small", "algos=[ptq]", f"resume={cut}"]) == 2
+    assert "resume: continues an interrupted suite or sweep" in capsys.readouterr().err
+    assert main([*args, f"resume={tmp_path / 'none'}"]) == 2
+    assert "config.yaml not found" in capsys.readouterr().err
+
+
 def test_a_learned_method_skips_the_scenarios_of_another_team_size(tmp_path):
     run = tmp_path / "run"
     assert main(["train", "algo=iql", "env=site_small", "train.n_envs=2", "train.steps_per_env=8", "train.iterations=2",
