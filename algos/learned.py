@@ -15,6 +15,7 @@ from torch import nn
 
 from ..envs.config import ConfigError
 from .base import DecisionContext, Policy
+from .collection import torch_threads
 from .learner import EnvDims, Learner
 
 
@@ -41,6 +42,9 @@ class LearnedPolicy(Policy):
 
     @torch.no_grad()
     def act(self, ctx: DecisionContext) -> np.ndarray:
-        values = self.net(torch.tensor(ctx.observation))  # copies: the context's arrays are read-only
-        values = values.masked_fill(~torch.tensor(ctx.action_mask), -torch.inf)
-        return values.argmax(-1).numpy()
+        """Greedy actions, on one thread: a batch of a few robots gains nothing from intra-op
+        threads, and on a machine whose cores are busy they make each call 10-100x slower."""
+        with torch_threads(1):
+            values = self.net(torch.tensor(ctx.observation))  # copies: the context's arrays are read-only
+            values = values.masked_fill(~torch.tensor(ctx.action_mask), -torch.inf)
+            return values.argmax(-1).numpy()

@@ -126,3 +126,28 @@ def test_slot_encoder_trains_and_plays_from_its_checkpoint(tmp_path):
     assert sorted(sum(dims.slots, ()) + dims.context) == list(range(dims.n_obs))
     with pytest.raises(ConfigError, match="algo.encoder: 'slots' needs the task slots"):
         build_qnet(algorithm_config("iql", {"encoder": "slots"}), EnvDims(2, 5, 5, 3))
+
+
+def test_a_learned_policy_acts_on_one_thread_and_leaves_the_callers_threads_as_they_were():
+    from arl.algos.base import decision_context
+    from arl.algos.learned import LearnedPolicy
+    from arl.envs.core import EnvCore
+
+    seen = []
+
+    core = EnvCore(load_scenario("site_small"))
+    ctx = decision_context(core.site, core.reset(0), False)
+
+    class Probe(torch.nn.Module):
+        def forward(self, obs):
+            seen.append(torch.get_num_threads())
+            return torch.zeros(obs.shape[0], ctx.action_mask.shape[1])
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        actions = LearnedPolicy(Probe()).act(ctx)
+        assert ctx.action_mask[range(len(actions)), actions].all()  # the mask is applied
+        assert seen == [1] and torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
