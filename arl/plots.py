@@ -119,6 +119,9 @@ def scale_curves(rows: Sequence[dict], columns: Sequence[tuple[str, str]], path:
                 mine = sorted((r for r in rows if r["blocks"] == blocks and r["method"] == method), key=lambda r: r["robots"])
                 ax.plot([r["robots"] for r in mine], [r[column] for r in mine], marker="o", markersize=3, label=method)
             ax.set_xscale("log")
+            teams = sorted({r["robots"] for r in rows if r["blocks"] == blocks})
+            ax.set_xticks(teams, [str(n) for n in teams])
+            ax.minorticks_off()
             if column.endswith("_ms"):
                 ax.set_yscale("log")
             ax.set_title(f"{blocks} blocks: {label}", fontsize=9)

@@ -4,14 +4,16 @@ size: normalized censored TCT, EC, SR and the wall time of one decision of each 
 planner's solve grows with robots × tasks; a decentralized policy's should not).
 
     python -m arl.scalability results/scalability/DIR   # after arl benchmark suite=scalability ... output=DIR
+    python -m arl.scalability DIR MORE... --output OUT  # DIR's methods with those of MORE merged in (later wins)
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 import json
-import sys
 from pathlib import Path
+from typing import Sequence
 
 from .envs.site import Site
 from .plots import scale_curves
@@ -53,9 +55,26 @@ def scalability_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def write_scalability(folder: Path) -> str:
-    """``scalability.csv``, ``scalability.md`` and ``scalability.png`` in ``folder``; returns the markdown."""
-    rows = scalability_rows(folder)
+def merged_rows(folders: Sequence[Path]) -> list[dict]:
+    """The rows of several benchmarks of one suite: a method that a later folder holds for a
+    scenario replaces the same method's row of an earlier folder (a re-measured method, or a
+    learner that plays only some scenarios added to a run of the others)."""
+    suites = {json.loads((f / "suite.json").read_text())["suite"] for f in folders}
+    if len(suites) > 1:
+        raise ValueError(f"folders of different suites ({', '.join(sorted(suites))}): combine runs of one suite")
+    merged: dict[tuple[str, str], dict] = {}
+    for folder in folders:
+        merged.update({(r["scenario"], r["method"]): r for r in scalability_rows(folder)})
+    return list(merged.values())
+
+
+def write_scalability(folder: Path, more: Sequence[Path] = (), output: Path | None = None) -> str:
+    """``scalability.csv``, ``scalability.md`` and ``scalability.png`` of ``folder``'s benchmark
+    (with the methods of the ``more`` folders merged in, see :func:`merged_rows`), written to
+    ``output`` (default: ``folder``); returns the markdown."""
+    rows = merged_rows([folder, *more])
+    folder = folder if output is None else output
+    folder.mkdir(parents=True, exist_ok=True)
     with open(folder / "scalability.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
@@ -67,5 +86,14 @@ def write_scalability(folder: Path) -> str:
     return text
 
 
+def main(argv: Sequence[str] | None = None) -> None:
+    """Command line: the folders of one suite's benchmarks, and where to write."""
+    parser = argparse.ArgumentParser(description="scalability tables and curves of scalability-suite benchmarks")
+    parser.add_argument("folders", nargs="+", type=Path, help="arl benchmark output folders of one suite (later ones win)")
+    parser.add_argument("--output", type=Path, default=None, help="where to write (default: the first folder)")
+    args = parser.parse_args(argv)
+    print(write_scalability(args.folders[0], args.folders[1:], args.output))
+
+
 if __name__ == "__main__":
-    print(write_scalability(Path(sys.argv[1])))
+    main()
