@@ -136,3 +136,34 @@ def write_sweep(out: Path, sweep: Sweep, results: Sequence[tuple[Axis, float, Se
         sweep_curves([r for r in rows if r["axis"] == axis.name], CURVES, out / f"{axis.name}.png",
                      title=f"{sweep.name}: {axis.name} (faults.{axis.field})")
     return table
+
+
+def read_sweep_rows(folder: Path) -> list[dict]:
+    """The rows of a sweep's ``sweep.csv`` (numbers as floats)."""
+    with open(folder / "sweep.csv", newline="") as fh:
+        return [{k: v if k in ("axis", "field", "method") else float(v) for k, v in r.items()} for r in csv.DictReader(fh)]
+
+
+def compare_sweeps(folders: Mapping[str, Path], method: str) -> str:
+    """Markdown: per axis and level, the best classical method of the first sweep (lowest censored
+    TCT) against ``method`` in each labelled sweep (agents trained differently, on the same
+    episodes), censored TCT ± 95% CI and SR."""
+    from .suite import CLASSICAL
+
+    sweeps = {label: read_sweep_rows(folder) for label, folder in folders.items()}
+    first = next(iter(sweeps.values()))
+    cell = lambda r: f"{r['tct_censored']:.1f} ± {r['tct_censored_ci95']:.1f} ({r['sr']:.0f})"  # noqa: E731
+    lines = ["Censored TCT (s) ± 95% CI half-width over episodes, SR (%) in brackets; the same episodes in every sweep.",
+             "", "| axis | level | best classical | " + " | ".join(f"{method} ({label})" for label in sweeps) + " |",
+             "|---|---|---|" + "---|" * len(sweeps)]
+    for axis, level in dict.fromkeys((r["axis"], r["level"]) for r in first):
+        here = [r for r in first if (r["axis"], r["level"]) == (axis, level) and r["method"] in CLASSICAL]
+        best = min(here, key=lambda r: r["tct_censored"])
+        mine = []
+        for label, rows in sweeps.items():
+            found = [r for r in rows if (r["axis"], r["level"], r["method"]) == (axis, level, method)]
+            if not found:
+                raise ValueError(f"sweep {label!r}: no {method} at {axis} = {level:g}")
+            mine.append(cell(found[0]))
+        lines.append(f"| {axis} | {level:g} | {best['method']} {cell(best)} | " + " | ".join(mine) + " |")
+    return "\n".join(lines)

@@ -59,3 +59,22 @@ def test_sweep_writes_curves_of_every_method_on_the_same_episodes(tmp_path):
     assert at(".", plain) == at("downtime/0")
     down = {r["method"]: r for r in rows if r["axis"] == "downtime" and float(r["level"]) == 0.2}
     assert all(float(r["task_success"]) <= 100 for r in down.values())
+
+
+def test_two_sweeps_of_differently_trained_agents_compare_against_the_best_classical_method(tmp_path):
+    from arl.sweep import compare_sweeps
+
+    head = "axis,field,level,method,episodes,sr,sr_ci95,task_success,task_success_ci95,tct_censored,tct_censored_ci95,ec,ec_ci95\n"
+    row = lambda level, method, tct, sr=100: f"downtime,downtime_fraction,{level},{method},20,{sr},0,100,0,{tct},1.5,40,1\n"  # noqa: E731
+    for name, mine in (("plain", (200, 300)), ("faults", (210, 280))):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "sweep.csv").write_text(
+            head + row(0.0, "ptq", 220) + row(0.0, "greedy", 205) + row(0.0, "iql", mine[0])
+            + row(0.2, "ptq", 320, 90) + row(0.2, "greedy", 310, 95) + row(0.2, "iql", mine[1], 85))
+    text = compare_sweeps({"plain": tmp_path / "plain", "faults": tmp_path / "faults"}, "iql")
+    lines = text.splitlines()
+    assert "| iql (plain) | iql (faults) |" in lines[2]
+    assert lines[4] == "| downtime | 0 | greedy 205.0 ± 1.5 (100) | 200.0 ± 1.5 (100) | 210.0 ± 1.5 (100) |"
+    assert lines[5] == "| downtime | 0.2 | greedy 310.0 ± 1.5 (95) | 300.0 ± 1.5 (85) | 280.0 ± 1.5 (85) |"
+    with pytest.raises(ValueError, match="no vdn at downtime = 0"):
+        compare_sweeps({"plain": tmp_path / "plain"}, "vdn")
