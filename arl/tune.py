@@ -171,7 +171,7 @@ def run_study(spec: TuneSpec, site: Any, algo: str, base_params: Mapping[str, An
     from torchrl.record.loggers import CSVLogger
 
     from .registry import algorithm_config
-    from .train import Trainer
+    from .train import Trainer, last_checkpoint
 
     study = open_study(spec, output, f"{spec.name}-{algo}-{site.name}")
 
@@ -181,7 +181,10 @@ def run_study(spec: TuneSpec, site: Any, algo: str, base_params: Mapping[str, An
         trainer = Trainer(site, algo, algorithm_config(algo, params), reward_terms, train_cfg, run,
                           loggers=[CSVLogger(exp_name="logs", log_dir=str(run))])
         trainer.on_evaluation = reporter(trial)
-        return float(trainer.train().best_score)
+        try:
+            return float(trainer.train().best_score)
+        finally:  # a trial is never resumed: its last.pt (replay buffer included, ~0.5 GB) would only fill the disk
+            last_checkpoint(run).unlink(missing_ok=True)
 
     done = (TrialState.COMPLETE, TrialState.PRUNED)
     left = spec.trials - len(study.get_trials(deepcopy=False, states=done))

@@ -53,6 +53,7 @@ def test_a_study_from_the_command_line_writes_trials_and_the_tuned_config_and_co
     composed = _compose(["algo=iql", "tuned=mine", f"hydra.searchpath=[file://{tmp_path / 'search'}]"]).algo
     assert composed.name == "iql" and composed.lr == params["lr"] and composed.num_cells == params["num_cells"]
     assert (out / "study.db").exists() and (out / "trials" / "0" / "checkpoints" / "best.pt").exists()
+    assert not list(out.glob("trials/*/checkpoints/last.pt"))  # trials are never resumed
     assert main(["tune", "tune=smoke", "tune.trials=3", *ARGS, f"output={out}"]) == 0  # the same study, one more trial
     assert len(list(csv.DictReader(open(out / "trials.csv")))) == 3
 
@@ -92,3 +93,13 @@ def test_the_pruner_stops_a_trial_at_an_evaluation(tmp_path):
     assert trial.reported == [(0, 1.5), (1, 1.5)]
     spec = tune_from_dict({"space": {"lr": {"choices": [0.1]}}, "prune": False}, "x", {"lr"})
     assert isinstance(open_study(spec, tmp_path, "s").pruner, optuna.pruners.NopPruner)
+
+
+def test_the_shipped_tuned_parameters_lay_over_the_algo():
+    from arl.configs import CONFIG_ROOT
+
+    tuned = yaml.safe_load((CONFIG_ROOT / "tuned" / "iql_sparse_depots.yaml").read_text())
+    composed = _compose(["algo=iql", "tuned=iql_sparse_depots"]).algo
+    assert composed.name == "iql" and {k: composed[k] for k in tuned} == tuned
+    params = {k: v for k, v in composed.items() if k != "name"}
+    assert algorithm_config("iql", params).eps_frames == tuned["eps_frames"]
