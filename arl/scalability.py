@@ -73,6 +73,7 @@ def write_scalability(folder: Path, more: Sequence[Path] = (), output: Path | No
     (with the methods of the ``more`` folders merged in, see :func:`merged_rows`), written to
     ``output`` (default: ``folder``); returns the markdown."""
     rows = merged_rows([folder, *more])
+    title = "scalability: " + " + ".join(f.name for f in (folder, *more))
     folder = folder if output is None else output
     folder.mkdir(parents=True, exist_ok=True)
     with open(folder / "scalability.csv", "w", newline="") as f:
@@ -82,7 +83,7 @@ def write_scalability(folder: Path, more: Sequence[Path] = (), output: Path | No
     text = scalability_table(rows)
     (folder / "scalability.md").write_text(text + "\n")
     scale_curves(rows, [(col, label) for col, _, label, _ in COLUMNS], folder / "scalability.png",
-                 title=f"scalability ({folder.name})")
+                 title=title)
     return text
 
 
