@@ -20,7 +20,6 @@ reference) and ``ablation.png``.
 
 from __future__ import annotations
 
-import csv
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +30,7 @@ import yaml
 
 from .configs import config_file, shipped
 from .envs.config import ConfigError
+from .evaluation import write_csv
 from .registry import ALGORITHMS
 from .stats import iqm, stratified_bootstrap_ci, welch_test
 
@@ -247,10 +247,7 @@ def write_ablation(ab: Ablation, output: Path, rows: Sequence[dict]) -> str:
     """``ablation.csv``, ``ablation.md`` and ``ablation.png`` in ``output``; returns the markdown."""
     from .plots import interval_chart
 
-    with open(output / "ablation.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(output / "ablation.csv", rows)
     summary = summarize(ab, rows)
     text = ablation_table(ab, summary, common_scenarios(rows))
     (output / "ablation.md").write_text(text)

@@ -12,14 +12,13 @@ seed or checkpoint, are the replicates).
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 from typing import Sequence
 
 import yaml
 
-from .evaluation import recorded
+from .evaluation import recorded, write_csv
 from .stats import mean_std_ci
 
 FIGURES = (  # (column, summary key, scale)
@@ -86,10 +85,7 @@ def collect(root: Path) -> str:
     rows = collect_rows(root)
     if not rows:
         raise FileNotFoundError(f"collect: no metrics.json under {root}")
-    with open(root / "collected.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(root / "collected.csv", rows)
     table = collected_table(rows)
     (root / "collected.md").write_text(table + "\n")
     return table

@@ -218,6 +218,15 @@ def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
     return "\n".join(lines)
 
 
+def write_csv(path: Path, rows: Sequence[dict]) -> None:
+    """``rows`` as a CSV file, one column per key any row has (in order of first appearance; a
+    row without a key leaves its cell empty)."""
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(k for r in rows for k in r)))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
 def read_finished(out: Path, methods: Sequence[str], episodes: int) -> list[Evaluation] | None:
     """The evaluations :func:`write_results` left in ``out``, if they hold exactly ``methods`` with
     ``episodes`` episodes each (a finished scenario of an interrupted run); ``None`` otherwise."""
@@ -226,10 +235,16 @@ def read_finished(out: Path, methods: Sequence[str], episodes: int) -> list[Eval
     summaries = json.loads((out / "metrics.json").read_text())["methods"]
     if [m["method"] for m in summaries] != list(methods) or any(m["episodes"] != episodes for m in summaries):
         return None
-    evaluations = {name: Evaluation(name) for name in methods}
-    with open(out / "episodes.csv", newline="") as fh:
+    return read_episodes(out / "episodes.csv")
+
+
+def read_episodes(path: Path) -> list[Evaluation]:
+    """The per-method evaluations of an ``episodes.csv`` that :func:`write_results` wrote, in its
+    order (numbers as floats; a cell a method leaves empty is not in its rows)."""
+    evaluations: dict[str, Evaluation] = {}
+    with open(path, newline="") as fh:
         for row in csv.DictReader(fh):
-            evaluations[row["method"]].rows.append(
+            evaluations.setdefault(row["method"], Evaluation(row["method"])).rows.append(
                 {k: v if k == "method" else float(v) for k, v in row.items() if v != ""})
     return list(evaluations.values())
 
@@ -239,12 +254,7 @@ def write_results(out: Path, evaluations: Sequence[Evaluation], scenario: str) -
     out.mkdir(parents=True, exist_ok=True)
     summaries = [e.summary() for e in evaluations]
     (out / "metrics.json").write_text(json.dumps({"scenario": scenario, "methods": summaries}, indent=2))
-    rows = [r for e in evaluations for r in e.rows]
-    keys = list(dict.fromkeys(k for r in rows for k in r))
-    with open(out / "episodes.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=keys)
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(out / "episodes.csv", [r for e in evaluations for r in e.rows])
     table = markdown_table(summaries, scenario)
     (out / "table.md").write_text(table + "\n")
     return {"summaries": summaries, "table": table}

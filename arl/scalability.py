@@ -10,12 +10,12 @@ planner's solve grows with robots × tasks; a decentralized policy's should not)
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 from pathlib import Path
 from typing import Sequence
 
 from .envs.site import Site
+from .evaluation import write_csv
 from .plots import scale_curves
 from .suite import load_suite
 
@@ -76,10 +76,7 @@ def write_scalability(folder: Path, more: Sequence[Path] = (), output: Path | No
     title = "scalability: " + " + ".join(f.name for f in (folder, *more))
     folder = folder if output is None else output
     folder.mkdir(parents=True, exist_ok=True)
-    with open(folder / "scalability.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(folder / "scalability.csv", rows)
     text = scalability_table(rows)
     (folder / "scalability.md").write_text(text + "\n")
     scale_curves(rows, [(col, label) for col, _, label, _ in COLUMNS], folder / "scalability.png",

@@ -23,7 +23,7 @@ import yaml
 
 from .configs import config_file, shipped
 from .envs.config import ConfigError, FaultConfig, SiteConfig, load_scenario
-from .evaluation import Evaluation, recorded
+from .evaluation import Evaluation, recorded, write_csv
 
 FAULT_FIELDS = tuple(f.name for f in dataclasses.fields(FaultConfig))
 CURVES = (  # (column, summary key, label, scale)
@@ -126,10 +126,7 @@ def write_sweep(out: Path, sweep: Sweep, results: Sequence[tuple[Axis, float, Se
     from .plots import sweep_curves
 
     rows = sweep_rows(results)
-    with open(out / "sweep.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(out / "sweep.csv", rows)
     table = sweep_table(sweep, rows)
     (out / "sweep.md").write_text(table + "\n")
     for axis in sweep.axes:

@@ -30,7 +30,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .stats import censored_tct, iqm, stratified_bootstrap_ci, welch_test
+from .evaluation import read_episodes
+from .stats import iqm, stratified_bootstrap_ci, welch_test
 from .suite import CLASSICAL
 
 METRICS = ("tct", "ec", "sr", "task_success", "tct_norm")  # per-episode values read from episodes.csv
@@ -69,14 +70,11 @@ def read_benchmark_folder(folder: Path) -> dict[str, dict[str, dict[str, np.ndar
         raise FileNotFoundError(f"{folder}: no suite.json or episodes.csv (the output folder of arl benchmark)")
     out: dict = {}
     for scenario, path in paths.items():
-        rows = list(csv.DictReader(path.open()))
-        for method in dict.fromkeys(r["method"] for r in rows):
-            mine = [r for r in rows if r["method"] == method]
-            col = lambda k: [float(r[k]) for r in mine]  # noqa: E731
-            tct = np.array(censored_tct(col("tct"), col("success"), col("time_limit")))
-            out.setdefault(method, {})[scenario] = {
-                "tct": tct, "ec": np.array(col("energy")) / 1000, "sr": 100 * np.array(col("success")),
-                "task_success": 100 * np.array(col("task_success")), "tct_norm": tct / np.array(col("lower_bound"))}
+        for e in read_episodes(path):
+            col = lambda k: np.array([r[k] for r in e.rows])  # noqa: E731
+            out.setdefault(e.method, {})[scenario] = {
+                "tct": np.array(e.censored()), "ec": col("energy") / 1000, "sr": 100 * col("success"),
+                "task_success": 100 * col("task_success"), "tct_norm": np.array(e.censored_normalized())}
     return out
 
 
