@@ -1,7 +1,7 @@
 """Scalability (issue 11 §3): a suite benchmark over a grid of team sizes × structure sizes
 (``configs/suite/scalability.yaml``) read back as curves against the team size, one per structure
-size: normalized censored TCT, EC, SR and the wall time of one decision of each method (a central
-planner's solve grows with robots × tasks; a decentralized policy's should not).
+size: normalized censored TCT, EC, SR and the wall time of one decision of each method (to see
+whether a central planner's solve grows with robots × tasks while a decentralized policy's does not).
 
     python -m arl.scalability results/scalability/DIR   # after arl benchmark suite=scalability ... output=DIR
     python -m arl.scalability DIR MORE... --output OUT  # DIR's methods with those of MORE merged in (later wins)
