@@ -7,8 +7,9 @@ training seeds, the test suite with its episodes and evaluation seed, the refere
 classical methods shown for context. Each (variant, seed) is an ``arl train`` run in
 ``OUTPUT/VARIANT/seed_S/`` whose ``best.pt`` ``arl benchmark suite=...`` then plays in
 ``.../eval/``; the classical methods play the same suite once, in ``OUTPUT/classical/``. A run
-whose ``best.pt`` exists, or an evaluation whose ``suite.json`` does, is not repeated, so a study
-interrupted or extended with seeds continues where it stopped. ``quick`` (a mapping of the same
+whose training finished (its ``trained`` marker), or an evaluation whose ``suite.json`` exists, is
+not repeated, so a study interrupted or extended with seeds continues where it stopped; a run
+interrupted mid-training is trained again from scratch. ``quick`` (a mapping of the same
 keys) replaces them for a smoke run of the same code path. Every statistic is over the scenarios
 that every variant and classical method played.
 
@@ -34,6 +35,7 @@ from .evaluation import write_csv
 from .registry import ALGORITHMS
 from .stats import iqm, stratified_bootstrap_ci, welch_test
 
+TRAINED = "trained"  # the marker a run's folder gets once its training finished (an interrupted one is retrained)
 SCORE = "tct_censored_normalized_mean"  # the per-scenario score: normalized censored TCT (lower is better)
 _FIELDS = ("name", "doc", "base", "variants", "seeds", "suite", "episodes", "eval_seed", "reference", "classical", "quick")
 
@@ -136,6 +138,16 @@ def _evaluation(out: Path, ab: Ablation, algos: Sequence[str], extra: Sequence[s
     return out
 
 
+def _train(run: Path, overrides: Sequence[str]) -> None:
+    """Train one (variant, seed) from scratch into ``run``; mark it finished and drop its
+    ``last.pt`` (replay buffer included, ~0.5 GB; a time-budgeted run is never resumed)."""
+    from .train import last_checkpoint
+
+    _arl(["train", *overrides, "train.progress=false", "overwrite=true", f"output={run}"])
+    last_checkpoint(run).unlink(missing_ok=True)
+    (run / TRAINED).touch()
+
+
 def run_folder(output: Path, variant: str, seed: int) -> Path:
     return Path(output) / variant / f"seed_{seed}"
 
@@ -148,10 +160,9 @@ def run_ablation(ab: Ablation, output: str | Path) -> list[dict]:
     for variant, overrides in ab.variants.items():
         for seed in ab.seeds:
             run = run_folder(output, variant, seed)
-            best = run / "checkpoints" / "best.pt"
-            if not best.exists():
-                _arl(["train", *ab.base, *overrides, f"seed={seed}", "train.progress=false", "overwrite=true", f"output={run}"])
-            _evaluation(run / "eval", ab, [ab.algo], [f"checkpoint={best}"])
+            if not (run / TRAINED).exists():
+                _train(run, [*ab.base, *overrides, f"seed={seed}"])
+            _evaluation(run / "eval", ab, [ab.algo], [f"checkpoint={run / 'checkpoints' / 'best.pt'}"])
     if ab.classical:
         _evaluation(output / "classical", ab, ab.classical)
     rows = ablation_rows(ab, output)

@@ -55,3 +55,23 @@ def test_summary_statistics_on_hand_made_rows():
     assert out["a"]["ci_low"] <= out["a"]["iqm"] <= out["a"]["ci_high"]
     assert out["a"]["iqm"] == pytest.approx(1.6)  # the middle half of {1, 1.1, 1.2, 2, 2.1, 2.2}: 1.2, 2 (and halves of 1.1, 2.1)
     assert out["ptq"]["classical"] and out["ptq"]["seeds"] == 1 and out["ptq"]["sr"] == 50.0 and out["ptq"]["mean"] == 3.0
+
+
+def test_a_finished_run_is_not_repeated_and_an_interrupted_one_is_retrained(tmp_path, monkeypatch):
+    import arl.ablation as ablation
+
+    study = load_ablation("reward").quick_mode()
+    ab = ablation_from_dict({**ablation._as_dict(study), "variants": {"hierarchical": ["reward=hierarchical"]},
+                             "seeds": [0], "classical": [], "quick": {}}, "t")
+    ablation.run_ablation(ab, tmp_path)
+    run = ablation.run_folder(tmp_path, "hierarchical", 0)
+    assert (run / ablation.TRAINED).exists() and (run / "checkpoints" / "best.pt").exists()
+    assert not (run / "checkpoints" / "last.pt").exists()  # the replay buffer does not stay on disk
+
+    trained = []
+    monkeypatch.setattr(ablation, "_train", lambda folder, overrides: trained.append(folder))
+    rows = ablation.run_ablation(ab, tmp_path)
+    assert trained == [] and {r["variant"] for r in rows} == {"hierarchical"}
+    (run / ablation.TRAINED).unlink()  # as a run stopped mid-training leaves it: best.pt, no marker
+    ablation.run_ablation(ab, tmp_path)
+    assert trained == [run]

@@ -3,11 +3,12 @@
 # instead of 5 s), one without the task features s_task and one without the local features
 # s_local; same learner, budget, site and test seeds as the reward ablation. The observation
 # switches travel with the checkpoint, so each variant is evaluated as it was trained. Full run:
-# 5 variants x 3 seeds x 10 min of training (2.5 h on the 2 dev cores) plus the evaluations.
+# 5 variants x 3 seeds x 409,600 frames (about 6 minutes each on one core, 1.5 core-hours) plus the
+# evaluations.
 name: state
 doc: the observation without s_global, with a stale s_global, without s_task and without s_local
 base: [algo=iql, env=site10x100, env.site.n_depots=2, env.site.depot_supply=nearest, reward=hierarchical,
-       train.n_envs=8, train.time_budget=600, train.steps_per_env=160, train.iterations=100000, train.eval_every=40,
+       train.n_envs=8, train.steps_per_env=160, train.iterations=320, train.eval_every=40,
        train.eval_episodes=5, train.threads=1, algo.eps_frames=100000, algo.lr=0.0005, algo.updates_per_batch=16]
 variants:
   full: []
