@@ -33,7 +33,7 @@ from .configs import config_file, shipped
 from .envs.config import ConfigError
 from .evaluation import write_csv
 from .registry import ALGORITHMS
-from .stats import iqm, stratified_bootstrap_ci, welch_test
+from .stats import holm, iqm, stratified_bootstrap_ci, welch_test
 
 TRAINED = "trained"  # the marker a run's folder gets once its training finished (an interrupted one is retrained)
 SCORE = "tct_censored_normalized_mean"  # the per-scenario score: normalized censored TCT (lower is better)
@@ -219,7 +219,7 @@ def summarize(ab: Ablation, rows: Sequence[dict]) -> list[dict]:
     """Per variant (then per classical method), over the scenarios all of them played: IQM over
     seeds × scenarios with its stratified bootstrap 95% CI, the mean and std of the per-seed means,
     mean EC and SR, and Welch's test of the per-seed means against the reference variant (p is NaN
-    with fewer than two seeds)."""
+    with fewer than two seeds) with its Holm-adjusted p over the variants tested."""
     scenarios = common_scenarios(rows)
     ref = score_matrix(rows, ab.reference, scenarios).mean(axis=1)
     out = []
@@ -234,6 +234,8 @@ def summarize(ab: Ablation, rows: Sequence[dict]) -> list[dict]:
                     "mean": float(per_seed.mean()), "std": float(per_seed.std(ddof=1)) if len(per_seed) > 1 else 0.0,
                     "ec_kj": float(ec.mean()), "sr": float(sr.mean()), "welch_t": t, "welch_p": p,
                     "classical": label in ab.classical})
+    for s, adjusted in zip(out, holm([s["welch_p"] for s in out])):
+        s["holm_p"] = adjusted
     return out
 
 
@@ -243,11 +245,12 @@ def ablation_table(ab: Ablation, summary: Sequence[dict], scenarios: Sequence[st
              f"{ab.episodes} episodes per scenario on eval.seed {ab.eval_seed}, over the scenarios every row played "
              f"({', '.join(scenarios)}). Score: normalized censored TCT "
              "(lower is better); IQM over seeds × scenarios with a stratified bootstrap 95% CI; mean ± std of the "
-             f"per-seed means; Welch's test of the per-seed means against `{ab.reference}`.", "",
-             "| variant | seeds | IQM [95% CI] | mean ± std | EC (kJ) | SR (%) | Welch vs reference (t, p) |",
+             f"per-seed means; Welch's test of the per-seed means against `{ab.reference}`, with p adjusted by "
+             "Holm's method over the variants tested.", "",
+             "| variant | seeds | IQM [95% CI] | mean ± std | EC (kJ) | SR (%) | Welch vs reference (t, p, Holm p) |",
              "|---|---|---|---|---|---|---|"]
     for s in summary:
-        welch = "—" if np.isnan(s["welch_p"]) else f"{s['welch_t']:+.2f}, {s['welch_p']:.3f}"
+        welch = "—" if np.isnan(s["welch_p"]) else f"{s['welch_t']:+.2f}, {s['welch_p']:.3f}, {s['holm_p']:.3f}"
         label = f"{s['variant']} (classical)" if s["classical"] else s["variant"]
         lines.append(f"| {label} | {s['seeds']} | {s['iqm']:.3f} [{s['ci_low']:.3f}, {s['ci_high']:.3f}] "
                      f"| {s['mean']:.3f} ± {s['std']:.3f} | {s['ec_kj']:.1f} | {s['sr']:.1f} | {welch} |")

@@ -58,3 +58,16 @@ def welch_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
     """Welch's unequal-variance t test of mean(a) against mean(b): (t statistic, two-sided p)."""
     res = stats.ttest_ind(np.asarray(a, dtype=float), np.asarray(b, dtype=float), equal_var=False)
     return float(res.statistic), float(res.pvalue)
+
+
+def holm(pvalues: Sequence[float]) -> list[float]:
+    """Holm–Bonferroni adjusted p-values (same order; NaNs stay NaN and do not count as tests): an
+    ablation compares several variants with one reference, so each p is adjusted for the family."""
+    p = np.asarray(pvalues, dtype=float)
+    tested = np.flatnonzero(~np.isnan(p))
+    out = np.full(len(p), np.nan)
+    running = 0.0
+    for rank, i in enumerate(tested[np.argsort(p[tested], kind="stable")]):
+        running = max(running, min(1.0, (len(tested) - rank) * p[i]))
+        out[i] = running
+    return out.tolist()

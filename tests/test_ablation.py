@@ -51,7 +51,7 @@ def test_summary_statistics_on_hand_made_rows():
     # a: per-seed means 1.5, 1.6, 1.7; b is a shifted by exactly 1
     assert out["a"]["mean"] == pytest.approx(1.6) and out["a"]["std"] == pytest.approx(0.1)
     assert out["b"]["mean"] == pytest.approx(2.6) and np.isnan(out["a"]["welch_p"])
-    assert out["b"]["welch_t"] > 0 and out["b"]["welch_p"] < 0.001
+    assert out["b"]["welch_t"] > 0 and out["b"]["welch_p"] < 0.001 and out["b"]["holm_p"] == out["b"]["welch_p"]  # one test: no adjustment
     assert out["a"]["ci_low"] <= out["a"]["iqm"] <= out["a"]["ci_high"]
     assert out["a"]["iqm"] == pytest.approx(1.6)  # the middle half of {1, 1.1, 1.2, 2, 2.1, 2.2}: 1.2, 2 (and halves of 1.1, 2.1)
     assert out["ptq"]["classical"] and out["ptq"]["seeds"] == 1 and out["ptq"]["sr"] == 50.0 and out["ptq"]["mean"] == 3.0

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from arl.stats import iqm, stratified_bootstrap_ci, welch_test
+from arl.stats import holm, iqm, stratified_bootstrap_ci, welch_test
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
@@ -38,3 +38,10 @@ def test_welch_test_matches_the_formula():
     df = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
     got_t, got_p = welch_test(a, b)
     assert got_t == pytest.approx(t) and got_p == pytest.approx(2 * stats.t.sf(abs(t), df))
+
+
+def test_holm_adjusts_each_p_for_the_family_and_keeps_the_order():
+    # sorted 0.01, 0.03, 0.04 -> 3 x 0.01, 2 x 0.03, max(0.06, 1 x 0.04); NaN is no test
+    assert holm([0.04, float("nan"), 0.01, 0.03]) == pytest.approx([0.06, float("nan"), 0.03, 0.06], nan_ok=True)
+    assert holm([0.5, 0.9]) == pytest.approx([1.0, 1.0])  # capped at 1
+    assert holm([]) == []
