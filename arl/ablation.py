@@ -140,7 +140,7 @@ def _evaluation(out: Path, ab: Ablation, algos: Sequence[str], extra: Sequence[s
 
 def _train(run: Path, overrides: Sequence[str]) -> None:
     """Train one (variant, seed) from scratch into ``run``; mark it finished and drop its
-    ``last.pt`` (replay buffer included, ~0.5 GB; a time-budgeted run is never resumed)."""
+    ``last.pt`` (replay buffer included, ~0.5 GB; an ablation run is never resumed, only retrained)."""
     from .train import last_checkpoint
 
     _arl(["train", *overrides, "train.progress=false", "overwrite=true", f"output={run}"])
