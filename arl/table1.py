@@ -14,8 +14,8 @@ method played:
 - per method: the interquartile mean of normalized censored TCT over runs × scenarios with its
   stratified bootstrap 95% CI (runs resampled within each scenario); the mean and std over seeds
   of the per-seed means; mean EC and SR;
-- Welch's t test of the chosen learned method (``arl``) against PTQ and against the best classical
-  method (lowest IQM of ``arl.suite.CLASSICAL``), on the runs' scores averaged over scenarios (run
+- Welch's t test of every learned method against PTQ and against the best classical method
+  (lowest IQM of ``arl.suite.CLASSICAL``), on the runs' scores averaged over scenarios (run
   ``i`` of each scenario is its ``i``-th episode of a seed, so the average removes the scenarios'
   differences and keeps the runs independent).
 """
@@ -101,8 +101,8 @@ def common_scenarios(runs: Sequence[Runs]) -> list[str]:
     return sorted(set.intersection(*(r.scenarios for r in runs)))
 
 
-def summarize(runs: Sequence[Runs], arl: str, reference: str = "ptq") -> list[dict]:
-    """Per method: the aggregate of the module docstring over the common scenarios; the ``arl``
+def summarize(runs: Sequence[Runs], reference: str = "ptq") -> list[dict]:
+    """Per method: the aggregate of the module docstring over the common scenarios; each learned
     method's row also carries the Welch tests against ``reference`` and the best classical method."""
     scenarios = common_scenarios(runs)
     rows = []
@@ -117,12 +117,13 @@ def summarize(runs: Sequence[Runs], arl: str, reference: str = "ptq") -> list[di
                      "run_scores": scores.mean(axis=1)})
     by = {row["method"]: row for row in rows}
     classical = [row for row in rows if row["method"] in CLASSICAL]
-    if arl in by and classical:
+    if reference in by and classical:
         best = min(classical, key=lambda row: row["iqm"])["method"]
-        for other, key in ((reference, "vs_ptq"), (best, "vs_best")):
-            t, p = welch_test(by[arl]["run_scores"], by[other]["run_scores"])
-            by[arl].update({f"{key}_method": other, f"{key}_t": t, f"{key}_p": p,
-                            f"{key}_diff": float(by[arl]["run_scores"].mean() - by[other]["run_scores"].mean())})
+        for row in (row for row in rows if row["learned"]):
+            for other, key in ((reference, "vs_ptq"), (best, "vs_best")):
+                t, p = welch_test(row["run_scores"], by[other]["run_scores"])
+                row.update({f"{key}_method": other, f"{key}_t": t, f"{key}_p": p,
+                            f"{key}_diff": float(row["run_scores"].mean() - by[other]["run_scores"].mean())})
     return rows
 
 
@@ -145,7 +146,7 @@ def scenario_tables(runs: Sequence[Runs]) -> str:
     return "\n".join(lines)
 
 
-def aggregate_table(rows: Sequence[dict], scenarios: Sequence[str], arl: str) -> str:
+def aggregate_table(rows: Sequence[dict], scenarios: Sequence[str]) -> str:
     """Markdown of :func:`summarize`'s rows and the Welch tests."""
     lines = [f"Aggregate over {len(scenarios)} scenarios ({', '.join(scenarios)}): normalized censored TCT, IQM over "
              "runs (seed × episode) × scenarios with a stratified bootstrap 95% CI; mean ± std over training seeds of "
@@ -156,16 +157,18 @@ def aggregate_table(rows: Sequence[dict], scenarios: Sequence[str], arl: str) ->
         spread = f"{r['mean']:.3f} ± {r['std']:.3f}" if r["learned"] and r["seeds"] > 1 else f"{r['mean']:.3f}"
         lines.append(f"| {r['method']} | {r['seeds'] if r['learned'] else '—'} | {r['runs']} | {r['iqm']:.3f} "
                      f"[{r['ci_low']:.3f}, {r['ci_high']:.3f}] | {spread} | {r['ec']:.1f} | {r['sr']:.1f} |")
-    row = next((r for r in rows if r["method"] == arl and "vs_ptq_t" in r), None)
-    if row is not None:
-        lines += ["", f"Welch's t test of `{arl}` (runs' scores averaged over the scenarios; negative difference = faster):", ""]
-        for key in ("vs_ptq", "vs_best"):
-            lines.append(f"- against `{row[key + '_method']}`: difference {row[key + '_diff']:+.3f}, "
-                         f"t = {row[key + '_t']:+.2f}, p = {row[key + '_p']:.2g}")
+    tested = [r for r in rows if "vs_ptq_t" in r]
+    if tested:
+        lines += ["", "Welch's t test of each learned method (runs' scores averaged over the scenarios; negative "
+                  "difference = faster):", ""]
+        for r in tested:
+            lines.append(f"- `{r['method']}`: " + "; ".join(
+                f"against `{r[key + '_method']}` difference {r[key + '_diff']:+.3f}, t = {r[key + '_t']:+.2f}, "
+                f"p = {r[key + '_p']:.2g}" for key in ("vs_ptq", "vs_best")))
     return "\n".join(lines)
 
 
-def write_table1(out: Path, learned: Mapping[str, Sequence[Path]], arl: str, title: str) -> str:
+def write_table1(out: Path, learned: Mapping[str, Sequence[Path]], title: str) -> str:
     """``table1.md``, ``table1.csv`` (method, seed, scenario, metric means) and ``table1.png`` in
     ``out``; returns the markdown."""
     from .plots import interval_chart
@@ -173,8 +176,8 @@ def write_table1(out: Path, learned: Mapping[str, Sequence[Path]], arl: str, tit
     out.mkdir(parents=True, exist_ok=True)
     runs = gather(learned)
     scenarios = common_scenarios(runs)
-    rows = summarize(runs, arl)
-    text = f"# {title}\n\n" + aggregate_table(rows, scenarios, arl) + "\n" + scenario_tables(runs) + "\n"
+    rows = summarize(runs)
+    text = f"# {title}\n\n" + aggregate_table(rows, scenarios) + "\n" + scenario_tables(runs) + "\n"
     (out / "table1.md").write_text(text)
     with open(out / "table1.csv", "w", newline="") as f:
         writer = csv.writer(f)

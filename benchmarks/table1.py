@@ -2,7 +2,7 @@
 learned method from one folder per training seed.
 
     python benchmarks/table1.py --learned iql DIR_SEED0 DIR_SEED1 DIR_SEED2 [--learned vdn DIR ...] \
-        [--arl iql] [--title TEXT] --output results/table1/site10x100-none
+        [--title TEXT] --output results/table1/site10x100-none
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--learned", nargs="+", action="append", required=True, metavar=("METHOD", "DIR"),
                         help="a learned method and its benchmark folders, one per training seed")
-    parser.add_argument("--arl", default="iql", help="the learned method tested against PTQ and the best classical one")
     parser.add_argument("--title", default="Table 1")
     parser.add_argument("--output", type=Path, required=True)
     args = parser.parse_args()
@@ -25,7 +24,7 @@ def main() -> None:
     if bad:
         parser.error(f"--learned {bad[0]}: give the method and at least one folder")
     learned = {group[0]: [Path(p) for p in group[1:]] for group in args.learned}
-    print(write_table1(args.output, learned, args.arl, args.title))
+    print(write_table1(args.output, learned, args.title))
     print(f"wrote table1.md, table1.csv and table1.png to {args.output}")
 
 

@@ -48,7 +48,7 @@ def test_runs_seeds_and_welch_on_hand_made_folders(tmp_path):
     assert [r.method for r in runs] == ["iql", "ptq", "planner"]
     ptq = runs[1]
     assert len(ptq.values) == 1 and list(ptq.values[0]["a"]["tct"]) == [150, 160]  # from the first folder only
-    rows = {r["method"]: r for r in summarize(runs, "iql")}
+    rows = {r["method"]: r for r in summarize(runs)}
     iql = rows["iql"]
     assert iql["seeds"] == 2 and iql["runs"] == 4
     # per-seed means over scenarios: (1.1+1.2+2.1+2.2)/4 = 1.65 and 1.85
@@ -64,8 +64,8 @@ def test_runs_seeds_and_welch_on_hand_made_folders(tmp_path):
 
 def test_write_and_the_script(tmp_path):
     learned = _study(tmp_path)
-    text = write_table1(tmp_path / "out", learned, "iql", "hand-made")
-    assert "| iql | 2 | 4 |" in text and "### a" in text and "against `ptq`" in text
+    text = write_table1(tmp_path / "out", learned, "hand-made")
+    assert "| iql | 2 | 4 |" in text and "### a" in text and "- `iql`: against `ptq` difference" in text
     assert {p.name for p in (tmp_path / "out").iterdir()} == {"table1.md", "table1.csv", "table1.png"}
     res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "table1.py"), "--learned", "iql",
                           *map(str, learned["iql"]), "--output", str(tmp_path / "cli")], capture_output=True, text=True)
@@ -79,3 +79,13 @@ def test_a_folder_without_the_learned_method_is_refused(tmp_path):
         gather({"vdn": learned["iql"][:1]})
     with pytest.raises(FileNotFoundError, match="no suite.json or episodes.csv"):
         gather({"iql": [tmp_path]})
+
+
+def test_every_learned_method_is_tested(tmp_path):
+    # vdn plays the same scenarios as iql, 20 s slower; both get their own Welch tests against PTQ and the planner
+    folder = _suite_folder(tmp_path / "s0", {"a": {"iql": [110, 120], "vdn": [130, 140], "ptq": [150, 160], "planner": [140, 150]},
+                                             "b": {"iql": [210, 220], "vdn": [230, 240], "ptq": [250, 260], "planner": [240, 250]}})
+    rows = {r["method"]: r for r in summarize(gather({"iql": [folder], "vdn": [folder]}))}
+    assert rows["vdn"]["vs_best_method"] == rows["iql"]["vs_best_method"] == "planner"
+    assert rows["vdn"]["vs_ptq_diff"] == pytest.approx(rows["iql"]["vs_ptq_diff"] + 0.2)
+    assert "vs_ptq_p" not in rows["ptq"] and "vs_ptq_p" not in rows["planner"]
