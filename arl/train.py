@@ -116,6 +116,7 @@ class TrainConfig:
     progress: bool = True  # progress bar
     scenarios: str | None = None  # a scenario distribution (configs/scenario_distribution/): each training episode draws its scenario; None: the scenario itself
     eval_scenarios: int = param(4, ge=1, le=10**4)  # with scenarios: evaluations play this many scenarios drawn from it with eval_seed; best.pt is chosen on their mean normalized TCT
+    keep_evaluated: bool = False  # also keep the policy of every evaluation (checkpoints/eval_FRAMES.pt) for model selection after the run
 
 
 _SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios")
@@ -316,6 +317,8 @@ class Trainer:
                         "eval/task_success": summary["task_success_mean"],
                     })
                     self.state.last_eval = summary[self.score_key]
+                    if cfg.keep_evaluated:
+                        self.save(evaluated_checkpoint(self.run_dir, self.state.frames), full=False)
                     if summary[self.score_key] < self.state.best_score:
                         self.state.best_score = summary[self.score_key]
                         self.save(self.run_dir / "checkpoints" / "best.pt", full=False)
@@ -360,6 +363,11 @@ class Trainer:
 def last_checkpoint(run_dir: str | Path) -> Path:
     """The full, resumable checkpoint of a run folder."""
     return Path(run_dir) / "checkpoints" / "last.pt"
+
+
+def evaluated_checkpoint(run_dir: str | Path, frames: int) -> Path:
+    """The policy-only checkpoint ``train.keep_evaluated`` writes at the evaluation after ``frames`` frames."""
+    return Path(run_dir) / "checkpoints" / f"eval_{frames:09d}.pt"
 
 
 @contextmanager

@@ -39,6 +39,7 @@ train:  # arl train (arl/train.py TrainConfig)
   threads: 0  # torch intra-op threads of the updates (0: torch's default; collection always uses one)
   scenarios: null  # a scenario distribution (configs/scenario_distribution/, e.g. generalist): every training episode draws its scenario
   eval_scenarios: 4  # with scenarios: validation scenarios drawn from it (eval_seed) that evaluations play; best.pt is chosen on their mean normalized TCT
+  keep_evaluated: false  # also keep the policy of every evaluation as checkpoints/eval_FRAMES.pt (model selection after the run, benchmarks/validate_checkpoints.py)
   progress: true
 logger:
   csv: true  # always written: RUN/logs/scalars/<group>/<name>.csv

@@ -19,10 +19,11 @@ from arl.train import Interrupted, Trainer, TrainConfig, TrainingError, read_che
 PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
 
 
-def trainer(run_dir, iterations=4, share=False, checkpoint_every=2, time_budget=0.0, **algo):
+def trainer(run_dir, iterations=4, share=False, checkpoint_every=2, time_budget=0.0, keep_evaluated=False, **algo):
     cfg = IQLConfig(share_params=share, eps_frames=500, batch_size=32, updates_per_batch=2, num_cells=32, **algo)
     train = TrainConfig(n_envs=2, steps_per_env=8, iterations=iterations, eval_every=2, eval_episodes=1,
-                        checkpoint_every=checkpoint_every, time_budget=time_budget, progress=False)
+                        checkpoint_every=checkpoint_every, time_budget=time_budget, keep_evaluated=keep_evaluated,
+                        progress=False)
     return Trainer(load_scenario("site_small"), "iql_shared" if share else "iql", cfg, PAPER, train, run_dir, loggers=[])
 
 
@@ -87,6 +88,23 @@ def test_smoke_training_of_every_learner_from_config(tmp_path, name):
     assert ALGORITHMS[name].needs_state == t.algo.needs_state
     policy = make_policy(name, params, tmp_path / "checkpoints" / "best.pt", load_scenario("site_small"))
     assert policy.learns
+
+
+def test_keep_evaluated_keeps_every_evaluated_policy_and_changes_nothing_else(tmp_path, uninterrupted):
+    kept = trainer(tmp_path, keep_evaluated=True)
+    kept.train()
+    for (k, va), vb in zip(uninterrupted.algo.loss.state_dict().items(), kept.algo.loss.state_dict().values()):
+        assert torch.equal(va, vb), k
+    files = sorted((tmp_path / "checkpoints").glob("eval_*.pt"))
+    assert [f.name for f in files] == ["eval_000000032.pt", "eval_000000064.pt"]  # evaluations at iterations 2 and 4
+    blobs = [read_checkpoint(f) for f in files]
+    assert [b["state"]["frames"] for b in blobs] == [32, 64]
+    best = read_checkpoint(tmp_path / "checkpoints" / "best.pt")
+    chosen = min(blobs, key=lambda b: b["state"]["last_eval"])
+    assert chosen["state"]["last_eval"] == best["state"]["best_score"]
+    for key, value in best["policy"].items():
+        assert torch.equal(value, chosen["policy"][key]), key
+    assert make_policy("iql", {}, files[0], load_scenario("site_small")).learns
 
 
 def test_checkpoint_round_trip(tmp_path):
