@@ -93,8 +93,7 @@ def test_smoke_training_of_every_learner_from_config(tmp_path, name):
 def test_keep_evaluated_keeps_every_evaluated_policy_and_changes_nothing_else(tmp_path, uninterrupted):
     kept = trainer(tmp_path, keep_evaluated=True)
     kept.train()
-    for (k, va), vb in zip(uninterrupted.algo.loss.state_dict().items(), kept.algo.loss.state_dict().values()):
-        assert torch.equal(va, vb), k
+    assert_same_final_state(uninterrupted, kept)
     files = sorted((tmp_path / "checkpoints").glob("eval_*.pt"))
     assert [f.name for f in files] == ["eval_000000032.pt", "eval_000000064.pt"]  # evaluations at iterations 2 and 4
     blobs = [read_checkpoint(f) for f in files]
