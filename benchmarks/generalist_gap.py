@@ -2,11 +2,15 @@
 
 Per scenario: the method's normalized censored TCT, the best classical method's (lowest mean of
 ``arl.suite.CLASSICAL``) and PTQ's, the gap to the best classical method and the share below PTQ;
-then the aggregate's paired bootstrap difference to the best classical method (``suite.json``).
-The goal: at or below the best classical method beyond the 95% CI, at least 15% below PTQ on
-average, and on no scenario worse than the best classical method by more than 5%.
+then the aggregate's paired bootstrap difference to the best classical method
+(``arl.suite.aggregate``). The goal: at or below the best classical method beyond the 95% CI, at
+least 15% below PTQ on average, and on no scenario worse than the best classical method by more
+than 5%. A folder that holds only the learned method (``'algos=[M]'``, a further training seed)
+takes the other methods from ``--classical``, a folder of the same suite on the same episode seeds.
 
     python benchmarks/generalist_gap.py results/generalist/iql/eval-allocation [--method iql]
+    python benchmarks/generalist_gap.py results/generalist/vdn/eval-allocation --method vdn \\
+        --classical results/generalist/iql_slots/eval-allocation
 """
 
 from __future__ import annotations
@@ -17,28 +21,55 @@ from pathlib import Path
 
 import numpy as np
 
-from arl.suite import CLASSICAL
+from arl.evaluation import Evaluation, read_episodes
+from arl.suite import CLASSICAL, aggregate
+
+REFERENCE = ("ptq", *CLASSICAL)  # the methods a learned one is measured against
 
 
-def gap_table(folder: Path, method: str) -> str:
-    """Markdown: the per-scenario figures and the aggregate verdict (see the module docstring)."""
+def suite_results(folder: Path, method: str, classical: Path | None = None) -> tuple[dict, dict[str, list[Evaluation]]]:
+    """The suite's ``suite.json`` and, per scenario ``method`` played, its evaluation followed by
+    PTQ's and the classical methods', from ``folder`` or else from ``classical``, which must hold
+    the same episode seeds."""
     suite = json.loads((folder / "suite.json").read_text())
-    lines = [f"`{method}` on suite `{suite['suite']}` ({folder}): normalized censored TCT (mean over episodes).", "",
+    results = {}
+    for name in suite["leverage"]:
+        if name in suite["left_out"]:
+            continue
+        mine = next((e for e in read_episodes(folder / name / "episodes.csv") if e.method == method), None)
+        if mine is None:
+            raise ValueError(f"{folder / name}: no episodes of {method!r}")
+        others = [e for e in read_episodes((classical or folder) / name / "episodes.csv") if e.method in REFERENCE]
+        seeds = [r["seed"] for r in mine.rows]
+        for e in others:
+            if [r["seed"] for r in e.rows] != seeds:
+                raise ValueError(f"{name}: {e.method} in {classical or folder} played other episode seeds than {method}")
+        if "ptq" not in {e.method for e in others} or not {e.method for e in others} & set(CLASSICAL):
+            raise ValueError(f"{(classical or folder) / name}: no ptq or classical method ({', '.join(CLASSICAL)}); "
+                             "pass --classical FOLDER, a benchmark of the same suite that ran them")
+        results[name] = [mine, *others]
+    return suite, results
+
+
+def gap_table(folder: Path, method: str, classical: Path | None = None) -> str:
+    """Markdown: the per-scenario figures and the aggregate verdict (see the module docstring)."""
+    suite, results = suite_results(folder, method, classical)
+    source = f"{folder}" + (f", the other methods from {classical}" if classical else "")
+    lines = [f"`{method}` on suite `{suite['suite']}` ({source}): normalized censored TCT (mean over episodes).", "",
              "| scenario | " + method + " | best classical | PTQ | vs best classical | below PTQ |", "|---|---|---|---|---|---|"]
     gaps, below = [], []
     for name in suite["leverage"]:
         if name in suite["left_out"]:
             lines.append(f"| {name} | skipped: {suite['left_out'][name]} | | | | |")
             continue
-        rows = {m["method"]: m for m in json.loads((folder / name / "metrics.json").read_text())["methods"]}
-        value = lambda m: rows[m]["tct_censored_normalized_mean"]  # noqa: E731
-        best = min((m for m in rows if m in CLASSICAL), key=value)
-        gap, under = value(method) / value(best) - 1, 1 - value(method) / value("ptq")
+        value = {e.method: float(np.mean(e.censored_normalized())) for e in results[name]}
+        best = min((m for m in value if m in CLASSICAL), key=value.__getitem__)
+        gap, under = value[method] / value[best] - 1, 1 - value[method] / value["ptq"]
         gaps.append(gap)
         below.append(under)
-        lines.append(f"| {name} | {value(method):.3f} | {value(best):.3f} ({best}) | {value('ptq'):.3f} "
+        lines.append(f"| {name} | {value[method]:.3f} | {value[best]:.3f} ({best}) | {value['ptq']:.3f} "
                      f"| {100 * gap:+.1f}% | {100 * under:.1f}% |")
-    agg = {r["method"]: r for r in suite["aggregate"]}[method]
+    agg = aggregate(results)[0]
     lines += ["", f"Aggregate over {agg['scenarios']} scenarios: {agg['tct_norm_mean']:.3f} "
               f"[{agg['tct_norm_ci_lo']:.3f}, {agg['tct_norm_ci_hi']:.3f}]; minus {agg['vs_best_classical']} "
               f"(the best classical method on the aggregate): {agg['vs_best_mean']:+.3f} "
@@ -54,8 +85,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folder", type=Path)
     parser.add_argument("--method", default="iql")
+    parser.add_argument("--classical", type=Path, help="the folder to take the other methods from")
     args = parser.parse_args()
-    table = gap_table(args.folder, args.method)
+    try:
+        table = gap_table(args.folder, args.method, args.classical)
+    except (ValueError, FileNotFoundError) as err:
+        parser.exit(2, f"generalist_gap.py: {err}\n")
     (args.folder / f"gap_{args.method}.md").write_text(table + "\n")
     print(table)
 

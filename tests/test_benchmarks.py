@@ -67,6 +67,16 @@ def test_select_baseline_params_and_generalist_gap_run_on_the_smoke_suite(tmp_pa
     assert res.returncode == 0, res.stderr[-2000:]
     assert "| small_pair |" in res.stdout and "Goal:" in res.stdout and (suite / "gap_random.md").exists()
 
+    alone = tmp_path / "alone"  # a further training seed's folder: the learned method only
+    assert main(["benchmark", "suite=smoke", "algos=[random]", "eval.episodes=2", "eval.progress=false",
+                 f"output={alone}"]) == 0
+    gap = [sys.executable, str(ROOT / "benchmarks" / "generalist_gap.py"), str(alone), "--method", "random"]
+    res = subprocess.run(gap, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert res.returncode == 2 and "pass --classical FOLDER" in res.stderr and len(res.stderr.splitlines()) == 1
+    res2 = subprocess.run(gap + ["--classical", str(suite)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert res2.returncode == 0, res2.stderr[-2000:]
+    assert res2.stdout.splitlines()[1:] == (suite / "gap_random.md").read_text().splitlines()[1:]
+
 
 def test_status_occupancy_runs_on_the_smoke_suite(tmp_path):
     res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "status_occupancy.py"), "--suite", "smoke",
