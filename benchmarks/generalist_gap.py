@@ -32,6 +32,7 @@ def suite_results(folder: Path, method: str, classical: Path | None = None) -> t
     PTQ's and the classical methods', from ``folder`` or else from ``classical``, which must hold
     the same episode seeds."""
     suite = json.loads((folder / "suite.json").read_text())
+    reference = classical or folder
     results = {}
     for name in suite["leverage"]:
         if name in suite["left_out"]:
@@ -39,13 +40,14 @@ def suite_results(folder: Path, method: str, classical: Path | None = None) -> t
         mine = next((e for e in read_episodes(folder / name / "episodes.csv") if e.method == method), None)
         if mine is None:
             raise ValueError(f"{folder / name}: no episodes of {method!r}")
-        others = [e for e in read_episodes((classical or folder) / name / "episodes.csv") if e.method in REFERENCE]
+        others = [e for e in read_episodes(reference / name / "episodes.csv") if e.method in REFERENCE]
         seeds = [r["seed"] for r in mine.rows]
         for e in others:
             if [r["seed"] for r in e.rows] != seeds:
-                raise ValueError(f"{name}: {e.method} in {classical or folder} played other episode seeds than {method}")
-        if "ptq" not in {e.method for e in others} or not {e.method for e in others} & set(CLASSICAL):
-            raise ValueError(f"{(classical or folder) / name}: no ptq or classical method ({', '.join(CLASSICAL)}); "
+                raise ValueError(f"{name}: {e.method} in {reference} played other episode seeds than {method}")
+        names = {e.method for e in others}
+        if "ptq" not in names or not names & set(CLASSICAL):
+            raise ValueError(f"{reference / name}: no ptq or classical method ({', '.join(CLASSICAL)}); "
                              "pass --classical FOLDER, a benchmark of the same suite that ran them")
         results[name] = [mine, *others]
     return suite, results
