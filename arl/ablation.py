@@ -21,7 +21,6 @@ reference) and ``ablation.png``.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -34,6 +33,7 @@ from .envs.config import ConfigError
 from .evaluation import write_csv
 from .registry import ALGORITHMS
 from .stats import holm, iqm, stratified_bootstrap_ci, welch_test
+from .suite import read_suite
 
 TRAINED = "trained"  # the marker a run's folder gets once its training finished (an interrupted one is retrained)
 SCORE = "tct_censored_normalized_mean"  # the per-scenario score: normalized censored TCT (lower is better)
@@ -171,15 +171,10 @@ def run_ablation(ab: Ablation, output: str | Path) -> list[dict]:
 
 
 def _suite_scores(folder: Path) -> dict[str, dict[str, dict]]:
-    """scenario -> method -> its summary, from a suite benchmark's folder."""
-    suite = json.loads((folder / "suite.json").read_text())
-    out = {}
-    for name in suite["leverage"]:
-        if name in suite.get("left_out", {}):
-            continue
-        metrics = json.loads((folder / name / "metrics.json").read_text())
-        out[name] = {m["method"]: m for m in metrics["methods"]}
-    return out
+    """scenario -> method -> its summary, from a suite benchmark's folder (scenarios every method played)."""
+    suite, results = read_suite(folder)
+    return {name: {e.method: e.summary() for e in evaluations}
+            for name, evaluations in results.items() if name not in suite["left_out"]}
 
 
 def ablation_rows(ab: Ablation, output: Path) -> list[dict]:

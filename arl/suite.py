@@ -32,7 +32,7 @@ import yaml
 
 from .configs import config_file, shipped
 from .envs.config import ConfigError, SiteConfig, load_scenario
-from .evaluation import Evaluation
+from .evaluation import Evaluation, read_episodes
 from .registry import algorithm_config
 
 CLASSICAL = ("planner", "lookahead", "cbba", "auction", "greedy")  # the best classical method is the best of these
@@ -216,3 +216,14 @@ def write_suite(out: Path, suite: Suite, results: Mapping[str, Sequence[Evaluati
                                                   "leverage": lev, "left_out": skip}, indent=2))
     (out / "suite.md").write_text(table + "\n")
     return table
+
+
+def read_suite(folder: Path) -> tuple[dict, dict[str, list[Evaluation]]]:
+    """The output folder of a suite benchmark, as :func:`write_suite` and its caller left it: the
+    ``suite.json`` and, per scenario with results, the evaluations of the methods that played it
+    (a scenario in ``suite.json``'s ``left_out`` lacks the learned method that could not play it)."""
+    if not (folder / "suite.json").is_file():
+        raise FileNotFoundError(f"{folder}: no suite.json (the output folder of arl benchmark suite=NAME)")
+    suite = json.loads((folder / "suite.json").read_text())
+    return suite, {name: read_episodes(folder / name / "episodes.csv") for name in suite["leverage"]
+                   if (folder / name / "episodes.csv").is_file()}

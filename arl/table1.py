@@ -32,7 +32,7 @@ import numpy as np
 
 from .evaluation import read_episodes
 from .stats import iqm, stratified_bootstrap_ci, welch_test
-from .suite import CLASSICAL
+from .suite import CLASSICAL, read_suite
 
 METRICS = ("tct", "ec", "sr", "task_success", "tct_norm")  # per-episode values read from episodes.csv
 
@@ -62,15 +62,14 @@ def read_benchmark_folder(folder: Path) -> dict[str, dict[str, dict[str, np.ndar
     """``method -> scenario -> metric -> per-episode values`` of one benchmark's folder: a suite's
     (``suite.json`` and a folder per scenario) or a single scenario's (``episodes.csv``)."""
     if (folder / "suite.json").exists():
-        names = json.loads((folder / "suite.json").read_text())["leverage"]
-        paths = {s: folder / s / "episodes.csv" for s in names if (folder / s / "episodes.csv").exists()}
+        results = read_suite(folder)[1]
     elif (folder / "episodes.csv").exists():
-        paths = {json.loads((folder / "metrics.json").read_text())["scenario"]: folder / "episodes.csv"}
+        results = {json.loads((folder / "metrics.json").read_text())["scenario"]: read_episodes(folder / "episodes.csv")}
     else:
         raise FileNotFoundError(f"{folder}: no suite.json or episodes.csv (the output folder of arl benchmark)")
     out: dict = {}
-    for scenario, path in paths.items():
-        for e in read_episodes(path):
+    for scenario, evaluations in results.items():
+        for e in evaluations:
             col = lambda k: np.array([r[k] for r in e.rows])  # noqa: E731
             out.setdefault(e.method, {})[scenario] = {
                 "tct": np.array(e.censored()), "ec": col("energy") / 1000, "sr": 100 * col("success"),

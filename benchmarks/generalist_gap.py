@@ -16,13 +16,12 @@ takes the other methods from ``--classical``, a folder of the same suite on the 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
-from arl.evaluation import Evaluation, read_episodes
-from arl.suite import CLASSICAL, aggregate
+from arl.evaluation import Evaluation
+from arl.suite import CLASSICAL, aggregate, read_suite
 
 REFERENCE = ("ptq", *CLASSICAL)  # the methods a learned one is measured against
 
@@ -31,16 +30,17 @@ def suite_results(folder: Path, method: str, classical: Path | None = None) -> t
     """The suite's ``suite.json`` and, per scenario ``method`` played, its evaluation followed by
     PTQ's and the classical methods', from ``folder`` or else from ``classical``, which must hold
     the same episode seeds."""
-    suite = json.loads((folder / "suite.json").read_text())
+    suite, played = read_suite(folder)
     reference = classical or folder
+    theirs = read_suite(reference)[1] if classical else played
     results = {}
-    for name in suite["leverage"]:
+    for name, evaluations in played.items():
         if name in suite["left_out"]:
             continue
-        mine = next((e for e in read_episodes(folder / name / "episodes.csv") if e.method == method), None)
+        mine = next((e for e in evaluations if e.method == method), None)
         if mine is None:
             raise ValueError(f"{folder / name}: no episodes of {method!r}")
-        others = [e for e in read_episodes(reference / name / "episodes.csv") if e.method in REFERENCE]
+        others = [e for e in theirs.get(name, []) if e.method in REFERENCE]
         seeds = [r["seed"] for r in mine.rows]
         for e in others:
             if [r["seed"] for r in e.rows] != seeds:

@@ -14,7 +14,7 @@ from arl.envs.generators import parse_spec
 from arl.envs.scenarios import TRAIN_SEEDS
 from arl.envs.site import Site
 from arl.evaluation import Evaluation
-from arl.suite import aggregate, leverage, load_suite, suite_names
+from arl.suite import aggregate, leverage, load_suite, read_suite, suite_names
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -156,6 +156,12 @@ def test_benchmark_suite_from_the_command_line(tmp_path, capsys):
     seeds = [[row["seed"] for row in csv.DictReader(open(out / n / "episodes.csv"))] for n in ("small", "small_dynamic")]
     assert seeds[0] == seeds[1] and len(seeds[0]) == 4  # same episode seeds on every scenario
     assert data["aggregate"][0]["scenarios"] == 3
+    suite, results = read_suite(out)
+    assert suite == data and list(results) == ["small", "small_dynamic", "small_pair"]
+    assert [[e.method for e in evaluations] for evaluations in results.values()] == [["ptq", "greedy"]] * 3
+    assert [r["seed"] for r in results["small"][1].rows] == [float(s) for s in seeds[0][2:]]
+    with pytest.raises(FileNotFoundError, match="no suite.json"):
+        read_suite(out / "small")
 
 
 def test_an_interrupted_suite_resumes_where_it_stopped_and_gives_the_same_aggregate(tmp_path, capsys, monkeypatch):
@@ -197,6 +203,7 @@ def test_a_learned_method_skips_the_scenarios_of_another_team_size(tmp_path):
     assert [r["method"] for r in data["aggregate"]] == ["greedy", "iql"] and data["aggregate"][0]["scenarios"] == 2
     assert [m["method"] for m in json.loads((out / "small_pair" / "metrics.json").read_text())["methods"]] == ["greedy"]
     assert "left out of the aggregate" in (out / "suite.md").read_text()
+    assert [e.method for e in read_suite(out)[1]["small_pair"]] == ["greedy"]  # read back with the methods that played
     alone = tmp_path / "alone"  # only the learned method: the skipped scenario has no results at all
     assert main(["benchmark", "suite=smoke", "algos=[iql]", f"checkpoint={run}/checkpoints/best.pt",
                  "eval.episodes=1", "eval.progress=false", f"output={alone}"]) == 0
