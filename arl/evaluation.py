@@ -185,8 +185,9 @@ def _stat(summary: dict, name: str, scale: float = 1.0, digits: int = 1) -> str:
     return _fmt(scale * recorded(summary, f"{name}_mean"), scale * recorded(summary, f"{name}_std"), digits)
 
 
-def _num(value: float) -> str:
-    return "n/a" if np.isnan(value) else f"{value:.1f}"
+def one_decimal(value: float, unit: str = "") -> str:
+    """``value`` to one decimal followed by ``unit``, or ``n/a`` where it is NaN (nothing measured it)."""
+    return "n/a" if np.isnan(value) else f"{value:.1f}{unit}"
 
 
 def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
@@ -197,7 +198,7 @@ def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
         f"Scenario `{scenario}`, {summaries[0]['episodes'] if summaries else 0} episodes per method "
         "(mean ± std; ±CI is the 95% t interval of the mean).",
         "TCT (s) is over successful episodes; censored TCT counts failed episodes at the time limit; "
-        f"norm. = divided by the scenario's completion-time lower bound ({_num(bound)} s).",
+        f"norm. = divided by the scenario's completion-time lower bound ({one_decimal(bound)} s).",
         "Task success: accepted tasks completed over accepted (episodes with claims); tasks lost: accepted tasks "
         "dropped per episode because their robot went down, given up after stalling, or still held at the end.",
         "",
@@ -206,7 +207,7 @@ def markdown_table(summaries: Sequence[dict], scenario: str) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summaries:
-        lost = " / ".join(_num(recorded(s, f"{k}_mean")) for k in ("tasks_lost_fault", "tasks_lost_give_up", "tasks_held"))
+        lost = " / ".join(one_decimal(recorded(s, f"{k}_mean")) for k in ("tasks_lost_fault", "tasks_lost_give_up", "tasks_held"))
         lines.append(
             f"| {s['method']} | {_fmt(s['tct_mean'], s['tct_std'])} (±{s['tct_ci95']:.1f}) "
             f"| {_fmt(s['tct_censored_mean'], s['tct_censored_std'])} "

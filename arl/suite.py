@@ -32,7 +32,7 @@ import yaml
 
 from .configs import config_file, shipped
 from .envs.config import ConfigError, SiteConfig, load_scenario
-from .evaluation import Evaluation, read_episodes
+from .evaluation import Evaluation, one_decimal, read_episodes
 from .registry import algorithm_config
 
 CLASSICAL = ("planner", "lookahead", "cbba", "auction", "greedy")  # the best classical method is the best of these
@@ -190,8 +190,8 @@ def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows:
             continue
         lev = leverage([e.summary() for e in evaluations])
         best = f"{lev['best_tct']:.1f} ({lev['best_classical']})" if lev["best_classical"] else "n/a"
-        lines.append(f"| {name} | {lev['lower_bound']:.1f} | {lev['ptq']:.1f} | {best} "
-                     f"| {100 * lev['ptq_gap']:.1f}% | {100 * lev['bound_gap']:.1f}% |")
+        lines.append(f"| {name} | {lev['lower_bound']:.1f} | {one_decimal(lev['ptq'])} | {best} "
+                     f"| {one_decimal(100 * lev['ptq_gap'], '%')} | {one_decimal(100 * lev['bound_gap'], '%')} |")
     best = rows[0].get("vs_best_classical") if rows else None
     lines += ["", f"| method | norm. TCT [95% CI] | − {best or 'best classical'} [paired 95% CI] | EC (kJ) [95% CI] | SR (%) | "
               + " | ".join(names) + " |", "|---" * (5 + len(names)) + "|"]

@@ -208,6 +208,8 @@ def test_a_learned_method_skips_the_scenarios_of_another_team_size(tmp_path):
     assert main(["benchmark", "suite=smoke", "algos=[iql]", f"checkpoint={run}/checkpoints/best.pt",
                  "eval.episodes=1", "eval.progress=false", f"output={alone}"]) == 0
     assert not (alone / "small_pair").exists() and "small_pair" in json.loads((alone / "suite.json").read_text())["left_out"]
+    table = (alone / "suite.md").read_text()  # no PTQ or classical method: their leverage columns say so
+    assert "nan" not in table and "| small | " in table and "| n/a | n/a | n/a | n/a |" in table
     assert "(PTQ − best) / PTQ" in (out / "suite.md").read_text()
 
 
