@@ -3,9 +3,11 @@
 Each robot's network maps its own observation to K + 3 action values (``MultiAgentMLP`` with
 ``share_params=False``; ``iql_shared`` shares one network). ``QValueModule`` and ``EGreedyModule``
 honour the action mask, so neither the greedy nor the exploring policy ever picks an illegal
-action, and the TD(0) target's max runs over legal next actions only. ``DQNLoss`` with a target
-network (soft or hard updates) trains all robots' networks at once from one replay buffer; the loss
-of each robot depends only on its own transitions, which is what makes them independent learners.
+action, and the target's max runs over legal next actions only. The target is TD(0) by default or
+a multi-step one (``n_step``, ``n_step_unit``; ``algos/returns.py``), e.g. to the robot's next
+decision. ``DQNLoss`` with a target network (soft or hard updates) trains all robots' networks at
+once from one replay buffer; the loss of each robot depends only on its own transitions, which is
+what makes them independent learners.
 """
 
 from __future__ import annotations
@@ -32,10 +34,12 @@ from .collection import EGreedy, collection_policy
 from .encoders import MultiAgentSlotNet
 from .learner import EnvDims, Learner, TrainingError
 from .replay import CompactTensorStorage
+from .returns import UNITS, multi_step
 
 ACTION_VALUE = (GROUP, "action_value")
 CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
 ELAPSED = ("next", *event_key(Event.ELAPSED))  # a transition's simulated seconds, shaped like the per-robot reward: gamma's exponent under discounting: time
+DISCOUNT_EXPONENT = "discount_exponent"  # beside the reward a multi-step target sums: gamma's exponent at its bootstrap
 
 
 @dataclass
@@ -58,6 +62,8 @@ class IQLConfig:
     updates_per_batch: int = param(8, ge=1, le=10**6)  # updates per collected batch
     max_grad_norm: float = param(10.0, ge=0.0, le=1e9)  # gradient clipping
     encoder: str = param("mlp", choices=("mlp", "slots"))  # mlp: over the flat observation | slots: shared slot encoder (algos/encoders.py)
+    n_step: int = param(1, ge=1, le=10**6)  # steps (of n_step_unit) a target sums rewards over before it bootstraps (algos/returns.py)
+    n_step_unit: str = param("epoch", choices=UNITS)  # epoch: the site's decision epochs | decision: the robot's own decisions (per-robot rewards only)
 
 
 class SharedNet(nn.Module):
@@ -89,6 +95,10 @@ def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
         net = MultiAgentMLP(n_agent_inputs=dims.n_obs, n_agent_outputs=dims.n_actions, n_agents=dims.n_agents,
                             centralized=False, share_params=cfg.share_params, depth=cfg.depth, num_cells=cfg.num_cells)
     return TensorDictModule(net, in_keys=[AGENT_OBSERVATION], out_keys=[ACTION_VALUE])
+
+
+def _as_tuple(key: str | tuple[str, ...]) -> tuple[str, ...]:
+    return key if isinstance(key, tuple) else (key,)
 
 
 class ValueLearner(Learner):
@@ -123,7 +133,10 @@ class ValueLearner(Learner):
         self.explore = TensorDictSequential(self.policy, self.exploration)
         self.loss = self.make_loss(action_spec[AGENT_ACTION], dims.n_agents, dims.state_size)
         self.loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
-        if cfg.discounting == "time":
+        self.multi_step = cfg.n_step > 1 or cfg.n_step_unit != "epoch"
+        if self.multi_step:
+            self.loss.value_estimator.set_keys(steps_to_next_obs=self._exponent_key())
+        elif cfg.discounting == "time":
             self.loss.value_estimator.set_keys(steps_to_next_obs=ELAPSED)
         if dims.padded:  # absent agent slots are no robot's transitions
             self.loss.loss_mask_key = AGENT_PRESENT
@@ -146,8 +159,41 @@ class ValueLearner(Learner):
         return self._collect
 
     def observe(self, frames: TensorDictBase) -> None:
-        self.buffer.extend(frames)
+        """Store the window's transitions (with their multi-step targets' rewards and next states
+        when ``n_step``/``n_step_unit`` ask for them) and advance epsilon by its frames."""
+        if self.multi_step:
+            frames = self.with_multi_step(frames)
+        self.buffer.extend(frames.reshape(-1))
         self.exploration.step(frames.numel())
+
+    def _exponent_key(self) -> tuple[str, ...]:
+        return ("next", *_as_tuple(self.loss.tensor_keys.reward)[:-1], DISCOUNT_EXPONENT)
+
+    def with_multi_step(self, frames: TensorDictBase) -> TensorDictBase:
+        """``frames`` (sites, steps) with each transition's ``next`` taken from the step its
+        multi-step target bootstraps after (per robot for per-robot entries; the site's own entries,
+        which only a mixer reads, from the latest of its robots'), its reward replaced by the
+        discounted sum up to there and gamma's exponent at the bootstrap stored beside it."""
+        keys = self.loss.tensor_keys
+        reward_key, done_key = ("next", *_as_tuple(keys.reward)), ("next", *_as_tuple(keys.done))
+        reward = frames.get(reward_key)
+        exponent = frames.get(ELAPSED) if self.cfg.discounting == "time" else torch.ones_like(reward)
+        if self.cfg.n_step_unit == "decision":
+            boundary = frames.get(("next", *AGENT_ACTION_MASK)).sum(-1, keepdim=True) > 1
+        else:
+            boundary = torch.ones_like(reward, dtype=torch.bool)
+        target = multi_step(reward, exponent, frames.get(done_key), boundary, self.cfg.n_step, self.cfg.gamma)
+        per_site = target.last.flatten(2).amax(-1)  # (sites, steps): the same for every robot unless unit is decision
+        n_agents = frames.get(AGENT_OBSERVATION).shape[2]
+        per_robot = target.last[..., 0] if target.last.ndim > 3 else per_site.unsqueeze(-1).expand(*per_site.shape, n_agents)
+        out = frames.clone(False)
+        for key, value in frames["next"].items(include_nested=True, leaves_only=True):
+            index = per_robot if _as_tuple(key)[0] == GROUP else per_site
+            index = index.reshape(*index.shape, *([1] * (value.ndim - index.ndim))).expand_as(value)
+            out.set(("next", *_as_tuple(key)), value.gather(1, index))
+        out.set(reward_key, target.reward)
+        out.set(self._exponent_key(), target.exponent)
+        return out
 
     def update(self) -> dict[str, float]:
         """``updates_per_batch`` TD updates on replayed batches, each followed by a target update."""

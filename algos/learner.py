@@ -67,7 +67,7 @@ class Learner(ABC):
 
     @abstractmethod
     def observe(self, frames: TensorDictBase) -> None:
-        """Take one collection's frames (flat batch) and advance the exploration schedule."""
+        """Take one collection's frames, shaped (sites, steps), and advance the exploration schedule."""
 
     @abstractmethod
     def update(self) -> dict[str, float]:

@@ -36,6 +36,9 @@ class Mixer(ValueLearner):
         if cfg.discounting != "epoch":
             raise ConfigError(f"algo.discounting: {cfg.discounting!r} needs per-robot rewards (iql, iql_shared); "
                               f"{cfg.mixer} trains on the team reward: use 'epoch'")
+        if cfg.n_step_unit != "epoch":
+            raise ConfigError(f"algo.n_step_unit: {cfg.n_step_unit!r} counts each robot's own decisions, which needs "
+                              f"per-robot rewards (iql, iql_shared); {cfg.mixer} trains on the team reward: use 'epoch'")
         super().__init__(cfg, *args, **kwargs)
 
     def make_loss(self, action_spec, n_agents: int, state_size: int) -> QMixerLoss:

@@ -298,7 +298,7 @@ class Trainer:
         start = time.perf_counter() - self.state.wall_s
         try:
             for data in single_threaded(collector):
-                self.algo.observe(data.reshape(-1))
+                self.algo.observe(data)
                 self.state.frames += data.numel()
                 metrics = self._update()
                 self.state.iteration += 1
