@@ -10,8 +10,8 @@ makes no choice. A TD(0) target then passes a task's reward back through every i
   the robots' later epochs include other robots' and exploration's choices.
 - ``unit="decision"``: it bootstraps at the robot's ``n``-th next decision (a state where it has more
   than one legal action). For ``n = 1`` this is the semi-MDP (options) target of the robot's
-  errand: every step it sums is one of its forced ``continue``s, so the target holds no action of
-  its own policy but the first, as TD(0) does.
+  errand: every step it sums after the first is one of its forced ``continue``s, so the target
+  holds no action of its own policy but the first, as TD(0) does.
 
 Either way a target stops early at the end of its episode or of the collected window. With a step's
 discount exponent ``e`` (1 per epoch, or its seconds for the semi-MDP discount), the target of
