@@ -56,18 +56,18 @@ def multi_step(reward: torch.Tensor, exponent: torch.Tensor, done: torch.Tensor,
     steps = reward.shape[1]
     total = torch.zeros_like(reward, dtype=torch.float64)
     before = torch.zeros_like(total)  # exponent accumulated before the step being added
-    last = torch.arange(steps).reshape(1, steps, *([1] * (reward.ndim - 2))).expand_as(reward).clone()
+    start = torch.arange(steps).reshape(1, steps, *([1] * (reward.ndim - 2)))
+    last = start.expand_as(reward).clone()
     count = torch.zeros_like(reward, dtype=torch.long)
     open_ = torch.ones_like(reward, dtype=torch.bool)
-    never = torch.zeros_like(open_)
+    reward64, exponent64 = reward.double(), exponent.double()
     for k in range(steps):
-        r, e = _ahead(reward.double(), k, 0.0), _ahead(exponent.double(), k, 0.0)
+        r, e = _ahead(reward64, k, 0.0), _ahead(exponent64, k, 0.0)
         total += torch.where(open_, gamma ** before * r, 0.0)
         before += torch.where(open_, e, 0.0)
         last += (open_ & (k > 0)).long()
         count += (open_ & _ahead(boundary, k, False)).long()
-        window_ends = _ahead(never, k + 1, True)  # step t + k is the window's last
-        open_ &= ~(_ahead(done, k, False) | (count >= n) | window_ends)
+        open_ &= ~(_ahead(done, k, False) | (count >= n) | (start + k >= steps - 1))  # the last: t + k ends the window
         if not open_.any():
             break
     return MultiStep(total.to(reward.dtype), before.to(reward.dtype), last)
