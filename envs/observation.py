@@ -1,6 +1,7 @@
 """Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery]`` and the global
 ``state``, as numpy (``s_class``, the robot's class and each offered block's type, only with
-``obs.use_classes``; ``s_delivery``, the material deliveries, only with ``obs.use_deliveries``).
+``obs.use_classes``; ``s_delivery``, the material deliveries, only with ``obs.use_deliveries``;
+``s_rival``, each offered task's foresighted contention, only with ``obs.use_rivals``).
 
 Built for many sites at once: every function reads rows of a :class:`~arl.envs.store.SiteStore`
 and returns arrays with a leading site axis, so a batch of B sites costs one vectorized pass.
@@ -16,9 +17,10 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from .codes import N_STATUS, BlockState, Status
+from .codes import DOWN, N_STATUS, BlockState, Status
 from .config import ConfigError
 from .jit import length, njit
+from .layout import _path_lengths
 from .store import GLOBAL_HEAD, SiteStore, global_vectors
 
 ETA_SCALE = 60.0  # seconds that map to 1.0 in time-like features
@@ -161,6 +163,53 @@ def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_conte
             o[k * n_feat + 1] = 1.0 if task[b, r] >= 0 else 0.0
 
 
+@njit
+def _rival_features(pos, offers, offer_depot, status, timer_end, clock, task, depot, pose, charger, depots, poses,
+                    chargers, depot_pose_dist, block_z, block_mass, payload_limit, v, pick_time, place_time, lift_time,
+                    hx, hy, out):
+    """s_rival of every robot of every site into ``out`` (R, n, 2 K): per candidate slot, how many
+    seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the soonest other working
+    robot that can lift the block could reach the slot's depot, counting the rest of its errand and
+    setting out from where the errand ends, then the share of the other robots that could be there
+    first (all zero for an empty slot)."""
+    n_sites, n, k = offers.shape
+    ends, ready = np.empty((n, 2)), np.empty(n)
+    for b in range(n_sites):
+        out[b] = 0.0
+        for q in range(n):
+            p, c = max(pose[b, q], 0), max(charger[b, q], 0)
+            s = status[b, q]
+            if s == _TO_CHARGER or s == _QUEUE_CHARGER or s == _CHARGING:
+                ends[q, 0], ends[q, 1] = chargers[c, 0], chargers[c, 1]
+            elif task[b, q] >= 0:
+                ends[q, 0], ends[q, 1] = poses[p, 0], poses[p, 1]
+            else:
+                ends[q, 0], ends[q, 1] = pos[b, q, 0], pos[b, q, 1]
+            te = timer_end[b, q]
+            timer = te - clock[b] if np.isfinite(te) else 0.0
+            ready[q] = _remaining(s, timer, pos[b, q], task[b, q], depot[b, q], pose[b, q], charger[b, q], depots,
+                                  poses, chargers, depot_pose_dist, block_z, v[b, q], pick_time, place_time, lift_time)
+        own_dist = _path_lengths(pos[b], depots, hx, hy)
+        rival_dist = _path_lengths(ends, depots, hx, hy)
+        for r in range(n):
+            for j in range(k):
+                t = offers[b, r, j]
+                if t < 0:
+                    continue
+                d = offer_depot[b, r, j]
+                own = own_dist[r, d] / v[b, r]
+                soonest, first = np.inf, 0
+                for q in range(n):
+                    if q == r or DOWN[status[b, q]] or block_mass[b, t] > payload_limit[b, q]:
+                        continue
+                    arrive = ready[q] + rival_dist[q, d] / v[b, q]
+                    soonest = min(soonest, arrive)
+                    first += arrive < own
+                if soonest < np.inf:
+                    out[b, r, 2 * j] = min(1.0, max(-1.0, (own - soonest) / ETA_SCALE))
+                out[b, r, 2 * j + 1] = first / max(1, n - 1)
+
+
 class NoiseSource(Protocol):
     """A site as the observation builder sees it: the source of its sensor noise."""
 
@@ -188,7 +237,9 @@ class ObservationBuilder:
         self.global_size = GLOBAL_HEAD + o.n_layer_bins + 1 if o.use_global else 0
         self.class_size = 2 + 2 * self.k if o.use_classes else 0
         self.delivery_size = 2 + self.k if o.use_deliveries else 0
-        self.size = self.local_size + self.task_size + self.global_size + self.class_size + self.delivery_size
+        self.rival_size = 2 * self.k if o.use_rivals else 0
+        self.size = (self.local_size + self.task_size + self.global_size + self.class_size + self.delivery_size
+                     + self.rival_size)
         self.state_size = OWN_FEATURES * self.n + GLOBAL_HEAD + o.n_layer_bins
         self.column_xy = store.scenario.column_xy
         self.block_z = store.scenario.block_z
@@ -274,11 +325,26 @@ class ObservationBuilder:
         depot = st.offer_depot[rows]
         out[..., 2:] = np.take_along_axis(free[:, None, :], np.maximum(depot, 0), axis=2) * (depot >= 0)
 
+    def rivals_part(self, rows: np.ndarray, out: np.ndarray) -> None:
+        """s_rival of every robot of the sites at ``rows`` into ``out`` (R, n, 2 K): per candidate
+        slot, whether another robot could reach its depot sooner, given when and where that robot's
+        errand ends (what robots that share their plans know; see :func:`_rival_features`). Unlike
+        the slot's contention it sees that a near robot busy for a minute is no rival."""
+        st, cfg = self.store, self.cfg
+        lay = st.scenario.layout
+        _rival_features(
+            st.pos[rows], st.offers[rows], st.offer_depot[rows], st.status[rows], st.timer_end[rows], st.clock[rows],
+            st.task[rows], st.depot[rows], st.pose[rows], st.charger[rows], lay.depots, lay.poses, lay.chargers,
+            lay.depot_pose_dist, self.block_z, st.block_mass[rows], st.payload_limit[rows], st.max_speed[rows],
+            cfg.task.pick_time, cfg.task.place_time, cfg.task.lift_time_per_layer, *lay.keepout, out,
+        )
+
     # ------------------------------------------------------------------ public
     def slot_layout(self) -> tuple[np.ndarray, np.ndarray]:
         """Where each candidate slot's features lie in an observation, for encoders that treat the
         K slots alike: ``slots`` (K, F) indices (its s_task features, then with ``use_classes`` its
-        block type and mass, with ``use_deliveries`` its depot's free stock) and ``context`` (C,)
+        block type and mass, with ``use_deliveries`` its depot's free stock, with ``use_rivals`` its
+        rival lead and share) and ``context`` (C,)
         the indices of every other feature; without ``use_task`` no slots (``(0, 0)``)."""
         o, k = self.cfg.obs, self.k
         if not o.use_task:
@@ -287,11 +353,14 @@ class ObservationBuilder:
         task0 = self.local_size
         class0 = task0 + self.task_size + self.global_size
         delivery0 = class0 + self.class_size
+        rival0 = delivery0 + self.delivery_size
         columns = [task0 + np.arange(k)[:, None] * n_feat + np.arange(n_feat)]
         if o.use_classes:
             columns += [class0 + 2 + np.arange(k)[:, None], class0 + 2 + k + np.arange(k)[:, None]]
         if o.use_deliveries:
             columns.append(delivery0 + 2 + np.arange(k)[:, None])
+        if o.use_rivals:
+            columns.append(rival0 + 2 * np.arange(k)[:, None] + np.arange(2))
         slots = np.concatenate(columns, axis=1)
         context = np.setdiff1d(np.arange(self.size), slots.ravel())
         return slots, context
@@ -302,8 +371,8 @@ class ObservationBuilder:
         rows = np.asarray(rows, dtype=np.int64)
         o = self.cfg.obs
         out = np.empty((len(rows), self.n, self.size), dtype=np.float32)  # the parts write their float64 values into it
-        sizes = [self.local_size, self.task_size, self.global_size, self.class_size]
-        local, task, glob, classes, deliveries = np.split(out, np.cumsum(sizes), axis=-1)
+        sizes = [self.local_size, self.task_size, self.global_size, self.class_size, self.delivery_size]
+        local, task, glob, classes, deliveries, rivals = np.split(out, np.cumsum(sizes), axis=-1)
         if o.use_local:
             sigma = self.cfg.faults.sensor_noise
             noise = None
@@ -318,6 +387,8 @@ class ObservationBuilder:
             self.classes_part(rows, classes)
         if o.use_deliveries:
             self.deliveries_part(rows, deliveries)
+        if o.use_rivals:
+            self.rivals_part(rows, rivals)
         return out
 
     def state(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:

@@ -1,9 +1,10 @@
 import numpy as np
 import pytest
 
+from arl.envs.codes import DOWN, Status
 from arl.envs.config import load_scenario
 from arl.envs.core import EnvCore
-from arl.envs.observation import TASK_SLOT_FEATURES
+from arl.envs.observation import ETA_SCALE, TASK_SLOT_FEATURES
 
 
 def sizes(**overrides):
@@ -66,3 +67,44 @@ def test_state_shape():
     core, tr = sizes()
     assert tr.state.shape == (core.obs.state_size,)
     assert np.isfinite(tr.state).all() and np.isfinite(tr.observation).all()
+
+
+def _rival_reference(core, obs):
+    """s_rival recomputed from its definition: every robot's errand remainder from its own s_task,
+    where the errand ends from the state, drive times over the layout's paths."""
+    site, st, lay = core.site, core.site.state, core.site.layout
+    n, k = site.n, site.k
+    ready = obs[:, core.obs.local_size + k * len(TASK_SLOT_FEATURES)] * ETA_SCALE
+    charging = np.isin(st.status, (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING))
+    ends = np.where(charging[:, None], lay.chargers[np.maximum(st.charger, 0)],
+                    np.where((st.task >= 0)[:, None], lay.poses[np.maximum(st.pose, 0)], st.pos))
+    own_dist, rival_dist = lay.path_lengths(st.pos, lay.depots), lay.path_lengths(ends, lay.depots)
+    ref = np.zeros((n, 2 * k))
+    for r in range(n):
+        for j in np.flatnonzero(st.offers[r] >= 0):
+            t, d = st.offers[r, j], st.offer_depot[r, j]
+            own = own_dist[r, d] / st.max_speed[r]
+            rivals = [q for q in range(n) if q != r and not DOWN[st.status[q]] and st.block_mass[t] <= st.payload_limit[q]]
+            arrive = np.array([ready[q] + rival_dist[q, d] / st.max_speed[q] for q in rivals])
+            if len(arrive):
+                ref[r, 2 * j] = np.clip((own - arrive.min()) / ETA_SCALE, -1, 1)
+            ref[r, 2 * j + 1] = (arrive < own).sum() / (n - 1)
+    return ref
+
+
+def test_rival_part_follows_its_definition_and_belongs_to_the_slots():
+    core = EnvCore(load_scenario("site10x100", obs={"use_rivals": True}, fleet={"n_heavy": 2}, blocks={"n_types": 2, "heavy_mass": 12.0}))
+    tr = core.reset(3)
+    k = core.site.k
+    assert core.obs.size == EnvCore(load_scenario("site10x100")).obs.size + 2 * k
+    checked = 0
+    for _ in range(60):
+        part = tr.observation[:, -2 * k:]
+        assert np.allclose(part, _rival_reference(core, tr.observation), atol=1e-4)
+        checked += int((part != 0).any() and (core.site.state.task >= 0).any())
+        tr = core.step(tr.action_mask.argmax(1))
+    assert checked > 10  # busy rivals were seen
+    slots, context = core.obs.slot_layout()
+    rival_columns = core.obs.size - 2 * k + np.arange(2 * k)
+    assert set(rival_columns) <= set(slots.ravel()) and not set(rival_columns) & set(context)
+    assert (slots[:, -2:] == rival_columns.reshape(k, 2)).all()
