@@ -169,9 +169,9 @@ def _rival_features(pos, offers, offer_depot, status, timer_end, clock, task, de
                     hx, hy, out):
     """s_rival of every robot of every site into ``out`` (R, n, 2 K): per candidate slot, how many
     seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the soonest other working
-    robot that can lift the block could reach the slot's depot, counting the rest of its errand and
-    setting out from where the errand ends, then the share of the other robots that could be there
-    first (all zero for an empty slot)."""
+    robot that can lift the block could reach the slot's depot, counting the rest of its errand (the
+    estimate of s_task's remaining time, :func:`_remaining`) and setting out from where the errand
+    ends, then the share of the other robots that could be there first (all zero for an empty slot)."""
     n_sites, n, k = offers.shape
     ends, ready = np.empty((n, 2)), np.empty(n)
     for b in range(n_sites):
