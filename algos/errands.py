@@ -13,11 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..envs.codes import DOWN, N_STATUS, WORKING, Status
+from ..envs.codes import CHARGE_ERRAND, DOWN, N_STATUS, WORKING, Status
 from ..envs.site import Site
 
 _TIMED = np.isin(np.arange(N_STATUS), (Status.PLACING, Status.CHARGING, Status.WAITING))  # free when the timer ends
-CHARGE_ERRAND = np.isin(np.arange(N_STATUS), (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING))  # by status: on a charging errand
 
 
 def leg_time(dist: np.ndarray, speed: np.ndarray, max_speed: np.ndarray, max_accel: np.ndarray,

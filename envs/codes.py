@@ -75,6 +75,7 @@ MOVING = _lookup(Status.TO_DEPOT, Status.TO_SITE, Status.TO_CHARGER)
 DOWN = _lookup(Status.FAILED, Status.DEAD)
 WORKING = _lookup(Status.TO_DEPOT, Status.QUEUE_DEPOT, Status.PICKING, Status.TO_SITE, Status.PLACING)
 IDLING = _lookup(Status.IDLE, Status.WAITING)
+CHARGE_ERRAND = _lookup(Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING)  # on a charging errand
 PHASE = np.stack([WORKING, IDLING, DOWN], axis=1).astype(float)  # (N_STATUS, 3): which clock runs
 UP = (~DOWN).astype(float)  # 1.0 where a robot draws idle power
 

@@ -1,4 +1,4 @@
-"""Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery]`` and the global
+"""Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery, s_rival]`` and the global
 ``state``, as numpy (``s_class``, the robot's class and each offered block's type, only with
 ``obs.use_classes``; ``s_delivery``, the material deliveries, only with ``obs.use_deliveries``;
 ``s_rival``, each offered task's foresighted contention, only with ``obs.use_rivals``).
@@ -17,7 +17,7 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from .codes import DOWN, N_STATUS, BlockState, Status
+from .codes import CHARGE_ERRAND, DOWN, N_STATUS, BlockState, Status
 from .config import ConfigError
 from .jit import length, njit
 from .layout import _path_lengths
@@ -102,6 +102,12 @@ def _local_features(pos, true_pos, vel, battery, carry, status, top, column_xy, 
 
 
 @njit
+def _timer(timer_end: float, now: float) -> float:
+    """Seconds left on a robot's timer (0 when it has none)."""
+    return timer_end - now if np.isfinite(timer_end) else 0.0
+
+
+@njit
 def _remaining(status, timer, pos, task, depot, pose, charger, depots, poses, chargers, depot_pose_dist, block_z, v,
                pick_time, place_time, lift_time) -> float:
     """Estimated seconds until a robot's current task or errand ends (0 when it has none)."""
@@ -155,9 +161,7 @@ def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_conte
                 s[6] = block_z[t] / n_layer_bins * keep
                 s[7] = offer_contention[b, r, j] / max(1, n - 1) * keep
                 s[8] = (1.0 if offer_valid[b, r, j] else 0.0) * keep
-            te = timer_end[b, r]
-            timer = te - clock[b] if np.isfinite(te) else 0.0
-            remaining = _remaining(status[b, r], timer, pos[b, r], task[b, r], depot[b, r], pose[b, r], charger[b, r],
+            remaining = _remaining(status[b, r], _timer(timer_end[b, r], clock[b]), pos[b, r], task[b, r], depot[b, r], pose[b, r], charger[b, r],
                                    depots, poses, chargers, depot_pose_dist, block_z, v[b, r], pick_time, place_time, lift_time)
             o[k * n_feat] = remaining / ETA_SCALE
             o[k * n_feat + 1] = 1.0 if task[b, r] >= 0 else 0.0
@@ -168,27 +172,27 @@ def _rival_features(pos, offers, offer_depot, status, timer_end, clock, task, de
                     chargers, depot_pose_dist, block_z, block_mass, payload_limit, v, pick_time, place_time, lift_time,
                     hx, hy, out):
     """s_rival of every robot of every site into ``out`` (R, n, 2 K): per candidate slot, how many
-    seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the soonest other working
-    robot that can lift the block could reach the slot's depot, counting the rest of its errand (the
-    estimate of s_task's remaining time, :func:`_remaining`) and setting out from where the errand
-    ends, then the share of the other robots that could be there first (all zero for an empty slot)."""
+    seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the soonest other robot
+    that is up and can lift the block could reach the slot's depot, counting the rest of its errand
+    (s_task's remaining-time estimate, :func:`_remaining`: no queues, and for a robot on its way to a
+    charger not the charge itself) and setting out from where the errand ends, then the share of the
+    other robots that could be there first. An empty slot, and a slot no other robot could take,
+    read 0 and 0."""
     n_sites, n, k = offers.shape
     ends, ready = np.empty((n, 2)), np.empty(n)
     for b in range(n_sites):
         out[b] = 0.0
         for q in range(n):
             p, c = max(pose[b, q], 0), max(charger[b, q], 0)
-            s = status[b, q]
-            if s == _TO_CHARGER or s == _QUEUE_CHARGER or s == _CHARGING:
+            if CHARGE_ERRAND[status[b, q]]:
                 ends[q, 0], ends[q, 1] = chargers[c, 0], chargers[c, 1]
             elif task[b, q] >= 0:
                 ends[q, 0], ends[q, 1] = poses[p, 0], poses[p, 1]
             else:
                 ends[q, 0], ends[q, 1] = pos[b, q, 0], pos[b, q, 1]
-            te = timer_end[b, q]
-            timer = te - clock[b] if np.isfinite(te) else 0.0
-            ready[q] = _remaining(s, timer, pos[b, q], task[b, q], depot[b, q], pose[b, q], charger[b, q], depots,
-                                  poses, chargers, depot_pose_dist, block_z, v[b, q], pick_time, place_time, lift_time)
+            ready[q] = _remaining(status[b, q], _timer(timer_end[b, q], clock[b]), pos[b, q], task[b, q], depot[b, q],
+                                  pose[b, q], charger[b, q], depots, poses, chargers, depot_pose_dist, block_z, v[b, q],
+                                  pick_time, place_time, lift_time)
         own_dist = _path_lengths(pos[b], depots, hx, hy)
         rival_dist = _path_lengths(ends, depots, hx, hy)
         for r in range(n):
@@ -327,9 +331,10 @@ class ObservationBuilder:
 
     def rivals_part(self, rows: np.ndarray, out: np.ndarray) -> None:
         """s_rival of every robot of the sites at ``rows`` into ``out`` (R, n, 2 K): per candidate
-        slot, whether another robot could reach its depot sooner, given when and where that robot's
-        errand ends (what robots that share their plans know; see :func:`_rival_features`). Unlike
-        the slot's contention it sees that a near robot busy for a minute is no rival."""
+        slot, the lead of the soonest other robot to its depot and the share of robots with a lead,
+        from when and where their errands end (what robots that share their plans know; see
+        :func:`_rival_features`). Unlike the slot's contention it sees that a near robot busy for a
+        minute is no rival."""
         st, cfg = self.store, self.cfg
         lay = st.scenario.layout
         _rival_features(

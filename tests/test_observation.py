@@ -69,15 +69,17 @@ def test_state_shape():
     assert np.isfinite(tr.state).all() and np.isfinite(tr.observation).all()
 
 
-def _rival_reference(core, obs):
+def _rival_reference(core, obs, foresight=True):
     """s_rival recomputed from its definition: every robot's errand remainder from its own s_task,
-    where the errand ends from the state, drive times over the layout's paths."""
+    where the errand ends from the state, drive times over the layout's paths; without
+    ``foresight`` every robot sets out now from where it is."""
     site, st, lay = core.site, core.site.state, core.site.layout
     n, k = site.n, site.k
-    ready = obs[:, core.obs.local_size + k * len(TASK_SLOT_FEATURES)] * ETA_SCALE
+    ready = obs[:, core.obs.local_size + k * len(TASK_SLOT_FEATURES)] * ETA_SCALE * foresight
     charging = np.isin(st.status, (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING))
     ends = np.where(charging[:, None], lay.chargers[np.maximum(st.charger, 0)],
                     np.where((st.task >= 0)[:, None], lay.poses[np.maximum(st.pose, 0)], st.pos))
+    ends = ends if foresight else st.pos
     own_dist, rival_dist = lay.path_lengths(st.pos, lay.depots), lay.path_lengths(ends, lay.depots)
     ref = np.zeros((n, 2 * k))
     for r in range(n):
@@ -88,23 +90,48 @@ def _rival_reference(core, obs):
             arrive = np.array([ready[q] + rival_dist[q, d] / st.max_speed[q] for q in rivals])
             if len(arrive):
                 ref[r, 2 * j] = np.clip((own - arrive.min()) / ETA_SCALE, -1, 1)
-            ref[r, 2 * j + 1] = (arrive < own).sum() / (n - 1)
+            ref[r, 2 * j + 1] = (arrive < own).sum() / max(1, n - 1)
     return ref
 
 
-def test_rival_part_follows_its_definition_and_belongs_to_the_slots():
-    core = EnvCore(load_scenario("site10x100", obs={"use_rivals": True}, fleet={"n_heavy": 2}, blocks={"n_types": 2, "heavy_mass": 12.0}))
+RIVAL_CASES = {
+    "heavy_fleet": ({"fleet": {"n_heavy": 2}, "blocks": {"n_types": 2, "heavy_mass": 12.0}},
+                    {Status.TO_DEPOT, Status.PLACING}),
+    "faults_and_charging": ({"robot": {"battery_capacity": 1500.0}, "faults": {"downtime_fraction": 0.2}},
+                            {Status.TO_CHARGER, Status.CHARGING, Status.FAILED}),
+}
+
+
+@pytest.mark.parametrize("case", sorted(RIVAL_CASES))
+def test_rival_part_follows_its_definition(case):
+    overrides, statuses = RIVAL_CASES[case]
+    core = EnvCore(load_scenario("site10x100", obs={"use_rivals": True}, **overrides))
     tr = core.reset(3)
     k = core.site.k
     assert core.obs.size == EnvCore(load_scenario("site10x100")).obs.size + 2 * k
-    checked = 0
-    for _ in range(60):
+    seen, foresight_matters = set(), False
+    for _ in range(150):
+        st = core.site.state
         part = tr.observation[:, -2 * k:]
         assert np.allclose(part, _rival_reference(core, tr.observation), atol=1e-4)
-        checked += int((part != 0).any() and (core.site.state.task >= 0).any())
+        seen |= set(st.status.tolist())
+        foresight_matters |= not np.allclose(part, _rival_reference(core, tr.observation, foresight=False), atol=1e-4)
         tr = core.step(tr.action_mask.argmax(1))
-    assert checked > 10  # busy rivals were seen
-    slots, context = core.obs.slot_layout()
-    rival_columns = core.obs.size - 2 * k + np.arange(2 * k)
-    assert set(rival_columns) <= set(slots.ravel()) and not set(rival_columns) & set(context)
-    assert (slots[:, -2:] == rival_columns.reshape(k, 2)).all()
+    assert statuses <= seen and foresight_matters
+
+
+def test_rival_part_of_a_lone_robot_is_zero():
+    core = EnvCore(load_scenario("site_small", n_robots=1, obs={"use_rivals": True}))
+    tr = core.reset(0)
+    assert (core.site.state.offers >= 0).any() and (tr.observation[:, -2 * core.site.k:] == 0).all()
+
+
+@pytest.mark.parametrize("classes,deliveries", [(False, False), (True, True), (False, True)])
+def test_rival_columns_belong_to_the_slots(classes, deliveries):
+    obs = EnvCore(load_scenario("site_small", obs={"use_rivals": True, "use_classes": classes,
+                                                   "use_deliveries": deliveries})).obs
+    k = obs.k
+    slots, context = obs.slot_layout()
+    rival_columns = obs.size - 2 * k + np.arange(2 * k)
+    assert (slots[:, -2:] == rival_columns.reshape(k, 2)).all() and not set(rival_columns) & set(context)
+    assert sorted(np.concatenate([slots.ravel(), context])) == list(range(obs.size))

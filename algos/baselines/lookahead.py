@@ -46,10 +46,9 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ...envs.codes import BlockState, Status
+from ...envs.codes import CHARGE_ERRAND, BlockState, Status
 from ...envs.schema import param
 from ..base import BatteryRuleConfig, DecisionContext, Policy, default_actions, takes_tasks
-from ..errands import CHARGE_ERRAND
 
 _UNREACHABLE = 1e9
 
