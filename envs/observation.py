@@ -1,5 +1,5 @@
-"""Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery, s_rival]`` and the global
-``state``, as numpy (``s_class``, the robot's class and each offered block's type, only with
+"""Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery, s_rival]`` and the
+global ``state``, as numpy (``s_class``, the robot's class and each offered block's type, only with
 ``obs.use_classes``; ``s_delivery``, the material deliveries, only with ``obs.use_deliveries``;
 ``s_rival``, each offered task's foresighted contention, only with ``obs.use_rivals``).
 
@@ -161,8 +161,9 @@ def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_conte
                 s[6] = block_z[t] / n_layer_bins * keep
                 s[7] = offer_contention[b, r, j] / max(1, n - 1) * keep
                 s[8] = (1.0 if offer_valid[b, r, j] else 0.0) * keep
-            remaining = _remaining(status[b, r], _timer(timer_end[b, r], clock[b]), pos[b, r], task[b, r], depot[b, r], pose[b, r], charger[b, r],
-                                   depots, poses, chargers, depot_pose_dist, block_z, v[b, r], pick_time, place_time, lift_time)
+            remaining = _remaining(status[b, r], _timer(timer_end[b, r], clock[b]), pos[b, r], task[b, r], depot[b, r],
+                                   pose[b, r], charger[b, r], depots, poses, chargers, depot_pose_dist, block_z, v[b, r],
+                                   pick_time, place_time, lift_time)
             o[k * n_feat] = remaining / ETA_SCALE
             o[k * n_feat + 1] = 1.0 if task[b, r] >= 0 else 0.0
 
@@ -349,8 +350,8 @@ class ObservationBuilder:
         """Where each candidate slot's features lie in an observation, for encoders that treat the
         K slots alike: ``slots`` (K, F) indices (its s_task features, then with ``use_classes`` its
         block type and mass, with ``use_deliveries`` its depot's free stock, with ``use_rivals`` its
-        rival lead and share) and ``context`` (C,)
-        the indices of every other feature; without ``use_task`` no slots (``(0, 0)``)."""
+        rival lead and share) and ``context`` (C,) the indices of every other feature; without
+        ``use_task`` no slots (``(0, 0)``)."""
         o, k = self.cfg.obs, self.k
         if not o.use_task:
             return np.zeros((0, 0), dtype=np.int64), np.arange(self.size)
