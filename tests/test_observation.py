@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from arl.envs.codes import DOWN, Status
+from arl.envs.codes import CHARGE_ERRAND, DOWN, Status
 from arl.envs.config import load_scenario
 from arl.envs.core import EnvCore
 from arl.envs.observation import ETA_SCALE, TASK_SLOT_FEATURES
@@ -76,8 +76,7 @@ def _rival_reference(core, obs, foresight=True):
     site, st, lay = core.site, core.site.state, core.site.layout
     n, k = site.n, site.k
     ready = obs[:, core.obs.local_size + k * len(TASK_SLOT_FEATURES)] * ETA_SCALE * foresight
-    charging = np.isin(st.status, (Status.TO_CHARGER, Status.QUEUE_CHARGER, Status.CHARGING))
-    ends = np.where(charging[:, None], lay.chargers[np.maximum(st.charger, 0)],
+    ends = np.where(CHARGE_ERRAND[st.status][:, None], lay.chargers[np.maximum(st.charger, 0)],
                     np.where((st.task >= 0)[:, None], lay.poses[np.maximum(st.pose, 0)], st.pos))
     ends = ends if foresight else st.pos
     own_dist, rival_dist = lay.path_lengths(st.pos, lay.depots), lay.path_lengths(ends, lay.depots)
