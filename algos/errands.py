@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..envs.codes import CHARGE_ERRAND, DOWN, N_STATUS, WORKING, Status
+from ..envs.codes import DOWN, N_STATUS, Status
 from ..envs.site import Site
 
 _TIMED = np.isin(np.arange(N_STATUS), (Status.PLACING, Status.CHARGING, Status.WAITING))  # free when the timer ends
@@ -102,9 +102,4 @@ def free_times(site: Site) -> tuple[np.ndarray, np.ndarray]:
                 for r, start in _station(now, capacity, queue, served, arriving, st.timer_end, duration).items():
                     free_at[r] = start + duration[r] + then[r]
 
-    free_pos = st.pos.copy()
-    on_task = WORKING[status] & (st.pose >= 0)
-    free_pos[on_task] = lay.poses[st.pose[on_task]]
-    on_charge = CHARGE_ERRAND[status] & (st.charger >= 0)
-    free_pos[on_charge] = lay.chargers[st.charger[on_charge]]
-    return free_at, free_pos
+    return free_at, lay.errand_ends(status, st.pose, st.charger, st.pos)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .codes import CHARGE_ERRAND, WORKING
 from .config import ConfigError, SiteConfig
 from .jit import length, njit
 from .structure import Structure
@@ -192,6 +193,16 @@ class SiteLayout:
         fenced footprint (or starts pressed against it)."""
         fx, fy = self.fence
         return bool(_segment_hits_box(float(start[0]), float(start[1]), float(end[0]), float(end[1]), fx + radius, fy + radius))
+
+    def errand_ends(self, status: np.ndarray, pose: np.ndarray, charger: np.ndarray, pos: np.ndarray) -> np.ndarray:
+        """(..., 2) where each robot's current errand ends, for robots of ``status``, ``pose``,
+        ``charger`` (...) at ``pos`` (..., 2): the placing pose of the block it fetches, carries or
+        places, its charger on a charging errand, else where it is. The one rule that the planners'
+        errand estimates (``algos.errands``) and the rival observation share."""
+        on_task = (WORKING[status] & (pose >= 0))[..., None]
+        on_charge = (CHARGE_ERRAND[status] & (charger >= 0))[..., None]
+        ends = np.where(on_task, self.poses[np.maximum(pose, 0)], pos)
+        return np.where(on_charge, self.chargers[np.maximum(charger, 0)], ends)
 
     def path_lengths(self, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
         """(M, G) lengths of :meth:`path` from each of ``starts`` (M, 2) to each of ``goals`` (G, 2)."""

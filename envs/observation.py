@@ -17,7 +17,7 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from .codes import CHARGE_ERRAND, DOWN, N_STATUS, BlockState, Status
+from .codes import DOWN, N_STATUS, BlockState, Status
 from .config import ConfigError
 from .jit import length, njit
 from .layout import _path_lengths
@@ -127,13 +127,23 @@ def _remaining(status, timer, pos, task, depot, pose, charger, depots, poses, ch
 
 
 @njit
-def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_contention, block_state, status, timer_end,
-                   clock, task, depot, pose, charger, depots, block_xy, poses, chargers, depot_pose_dist, block_z, half,
-                   n_layer_bins, v, pick_time, place_time, lift_time, out):
+def _remaining_all(status, timer_end, clock, pos, task, depot, pose, charger, depots, poses, chargers, depot_pose_dist,
+                   block_z, v, pick_time, place_time, lift_time, out):
+    """:func:`_remaining` of every robot of every site into ``out`` (R, n)."""
+    for b in range(status.shape[0]):
+        for r in range(status.shape[1]):
+            out[b, r] = _remaining(status[b, r], _timer(timer_end[b, r], clock[b]), pos[b, r], task[b, r], depot[b, r],
+                                   pose[b, r], charger[b, r], depots, poses, chargers, depot_pose_dist, block_z, v[b, r],
+                                   pick_time, place_time, lift_time)
+
+
+@njit
+def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_contention, block_state, task, remaining,
+                   depots, block_xy, block_z, half, n_layer_bins, out):
     """s_task of every robot of every site into ``out`` (R, n, 9 K + 2): per candidate slot the
     offsets to its depot and its place, estimated completion time, priority rank among the open
     tasks, layer, contention, valid flag (all zero for an empty slot); then the current task's
-    remaining estimate and whether there is one."""
+    ``remaining`` estimate (R, n) and whether there is one."""
     n_sites, n, k = offers.shape
     n_feat = len(TASK_SLOT_FEATURES)
     before = np.empty(block_state.shape[1], dtype=np.int64)
@@ -161,41 +171,24 @@ def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_conte
                 s[6] = block_z[t] / n_layer_bins * keep
                 s[7] = offer_contention[b, r, j] / max(1, n - 1) * keep
                 s[8] = (1.0 if offer_valid[b, r, j] else 0.0) * keep
-            remaining = _remaining(status[b, r], _timer(timer_end[b, r], clock[b]), pos[b, r], task[b, r], depot[b, r],
-                                   pose[b, r], charger[b, r], depots, poses, chargers, depot_pose_dist, block_z, v[b, r],
-                                   pick_time, place_time, lift_time)
-            o[k * n_feat] = remaining / ETA_SCALE
+            o[k * n_feat] = remaining[b, r] / ETA_SCALE
             o[k * n_feat + 1] = 1.0 if task[b, r] >= 0 else 0.0
 
 
 @njit
-def _rival_features(pos, offers, offer_depot, status, timer_end, clock, task, depot, pose, charger, depots, poses,
-                    chargers, depot_pose_dist, block_z, block_mass, payload_limit, v, pick_time, place_time, lift_time,
-                    hx, hy, out):
+def _rival_features(pos, offers, offer_depot, status, ready, ends, depots, block_mass, payload_limit, v, hx, hy, out):
     """s_rival of every robot of every site into ``out`` (R, n, 2 K): per candidate slot, how many
     seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the soonest other robot
     that is up and can lift the block could reach the slot's depot, counting the rest of its errand
-    (s_task's remaining-time estimate, :func:`_remaining`: no queues, and for a robot on its way to a
-    charger not the charge itself) and setting out from where the errand ends, then the share of the
-    other robots that could be there first. An empty slot, and a slot no other robot could take,
-    read 0 and 0."""
+    (``ready`` (R, n), s_task's remaining-time estimate, :func:`_remaining`: no queues, and for a
+    robot on its way to a charger not the charge itself) and setting out from where the errand
+    ends (``ends`` (R, n, 2)), then the share of the other robots that could be there first. An
+    empty slot, and a slot no other robot could take, read 0 and 0."""
     n_sites, n, k = offers.shape
-    ends, ready = np.empty((n, 2)), np.empty(n)
     for b in range(n_sites):
         out[b] = 0.0
-        for q in range(n):
-            p, c = max(pose[b, q], 0), max(charger[b, q], 0)
-            if CHARGE_ERRAND[status[b, q]]:
-                ends[q, 0], ends[q, 1] = chargers[c, 0], chargers[c, 1]
-            elif task[b, q] >= 0:
-                ends[q, 0], ends[q, 1] = poses[p, 0], poses[p, 1]
-            else:
-                ends[q, 0], ends[q, 1] = pos[b, q, 0], pos[b, q, 1]
-            ready[q] = _remaining(status[b, q], _timer(timer_end[b, q], clock[b]), pos[b, q], task[b, q], depot[b, q],
-                                  pose[b, q], charger[b, q], depots, poses, chargers, depot_pose_dist, block_z, v[b, q],
-                                  pick_time, place_time, lift_time)
         own_dist = _path_lengths(pos[b], depots, hx, hy)
-        rival_dist = _path_lengths(ends, depots, hx, hy)
+        rival_dist = _path_lengths(ends[b], depots, hx, hy)
         for r in range(n):
             for j in range(k):
                 t = offers[b, r, j]
@@ -207,7 +200,7 @@ def _rival_features(pos, offers, offer_depot, status, timer_end, clock, task, de
                 for q in range(n):
                     if q == r or DOWN[status[b, q]] or block_mass[b, t] > payload_limit[b, q]:
                         continue
-                    arrive = ready[q] + rival_dist[q, d] / v[b, q]
+                    arrive = ready[b, q] + rival_dist[q, d] / v[b, q]
                     soonest = min(soonest, arrive)
                     first += arrive < own
                 if soonest < np.inf:
@@ -278,17 +271,29 @@ class ObservationBuilder:
                         self.column_xy, lay.depots, lay.chargers, st.depot_load[rows], st.charger_load[rows], self.half,
                         st.max_speed[rows], st.battery_capacity[rows], self.height_scale, self.m_rob, self.m_blk, out)
 
-    def task(self, rows: np.ndarray, out: np.ndarray) -> None:
-        """s_task of every robot of the sites at ``rows`` into ``out`` (R, n, task_size): the K
-        candidate slots, then the current task's remaining estimate and whether there is one."""
+    def remaining(self, rows: np.ndarray) -> np.ndarray:
+        """(R, n) estimated seconds until each robot's current task or errand ends (0 without one;
+        :func:`_remaining`), which s_task shows and s_rival counts."""
         st, cfg = self.store, self.cfg
+        lay = st.scenario.layout
+        out = np.empty(st.status[rows].shape)
+        _remaining_all(
+            st.status[rows], st.timer_end[rows], st.clock[rows], st.pos[rows], st.task[rows], st.depot[rows],
+            st.pose[rows], st.charger[rows], lay.depots, lay.poses, lay.chargers, lay.depot_pose_dist, self.block_z,
+            st.max_speed[rows], cfg.task.pick_time, cfg.task.place_time, cfg.task.lift_time_per_layer, out,
+        )
+        return out
+
+    def task(self, rows: np.ndarray, remaining: np.ndarray, out: np.ndarray) -> None:
+        """s_task of every robot of the sites at ``rows`` into ``out`` (R, n, task_size): the K
+        candidate slots, then the current task's ``remaining`` estimate (:meth:`remaining`) and
+        whether there is one."""
+        st = self.store
         lay = st.scenario.layout
         _task_features(
             st.pos[rows], st.offers[rows], st.offer_depot[rows], st.offer_eta[rows], st.offer_valid[rows],
-            st.offer_contention[rows], st.block_state[rows], st.status[rows], st.timer_end[rows], st.clock[rows],
-            st.task[rows], st.depot[rows], st.pose[rows], st.charger[rows], lay.depots, lay.block_xy, lay.poses,
-            lay.chargers, lay.depot_pose_dist, self.block_z, self.half, cfg.obs.n_layer_bins, st.max_speed[rows],
-            cfg.task.pick_time, cfg.task.place_time, cfg.task.lift_time_per_layer, out,
+            st.offer_contention[rows], st.block_state[rows], st.task[rows], remaining, lay.depots, lay.block_xy,
+            self.block_z, self.half, self.cfg.obs.n_layer_bins, out,
         )
 
     def global_part(self, rows: np.ndarray, out: np.ndarray) -> None:
@@ -330,20 +335,18 @@ class ObservationBuilder:
         depot = st.offer_depot[rows]
         out[..., 2:] = np.take_along_axis(free[:, None, :], np.maximum(depot, 0), axis=2) * (depot >= 0)
 
-    def rivals_part(self, rows: np.ndarray, out: np.ndarray) -> None:
+    def rivals_part(self, rows: np.ndarray, remaining: np.ndarray, out: np.ndarray) -> None:
         """s_rival of every robot of the sites at ``rows`` into ``out`` (R, n, 2 K): per candidate
         slot, the lead of the soonest other robot to its depot and the share of robots with a lead,
-        from when and where their errands end (what robots that share their plans know; see
-        :func:`_rival_features`). Unlike the slot's contention it sees that a near robot busy for a
-        minute is no rival."""
-        st, cfg = self.store, self.cfg
+        from when (``remaining``, :meth:`remaining`) and where their errands end (what robots that
+        share their plans know; see :func:`_rival_features`). Unlike the slot's contention it sees
+        that a near robot busy for a minute is no rival."""
+        st = self.store
         lay = st.scenario.layout
-        _rival_features(
-            st.pos[rows], st.offers[rows], st.offer_depot[rows], st.status[rows], st.timer_end[rows], st.clock[rows],
-            st.task[rows], st.depot[rows], st.pose[rows], st.charger[rows], lay.depots, lay.poses, lay.chargers,
-            lay.depot_pose_dist, self.block_z, st.block_mass[rows], st.payload_limit[rows], st.max_speed[rows],
-            cfg.task.pick_time, cfg.task.place_time, cfg.task.lift_time_per_layer, *lay.keepout, out,
-        )
+        pos, status = st.pos[rows], st.status[rows]
+        ends = lay.errand_ends(status, st.pose[rows], st.charger[rows], pos)
+        _rival_features(pos, st.offers[rows], st.offer_depot[rows], status, remaining, ends, lay.depots,
+                        st.block_mass[rows], st.payload_limit[rows], st.max_speed[rows], *lay.keepout, out)
 
     # ------------------------------------------------------------------ public
     def slot_layout(self) -> tuple[np.ndarray, np.ndarray]:
@@ -385,8 +388,9 @@ class ObservationBuilder:
             if sigma > 0:
                 noise = np.stack([self.sites[b].rng_noise.normal(0.0, sigma, size=(self.n, 4)) for b in rows])
             self.local(rows, noise, local)
+        remaining = self.remaining(rows) if o.use_task or o.use_rivals else None
         if o.use_task:
-            self.task(rows, task)
+            self.task(rows, remaining, task)
         if o.use_global:
             self.global_part(rows, glob)
         if o.use_classes:
@@ -394,7 +398,7 @@ class ObservationBuilder:
         if o.use_deliveries:
             self.deliveries_part(rows, deliveries)
         if o.use_rivals:
-            self.rivals_part(rows, rivals)
+            self.rivals_part(rows, remaining, rivals)
         return out
 
     def state(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
