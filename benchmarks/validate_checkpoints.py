@@ -7,7 +7,9 @@ for a fresh validation set), plays ``--episodes`` episodes of every method on ea
 episode seeds for all), and prints per method the mean normalized censored TCT and EC over the
 scenarios with a stratified bootstrap 95% CI, and with ``--methods`` the paired difference to the
 best classical one (``arl.suite.aggregate``). Each checkpoint plays with its own observation
-settings (from its meta).
+settings (from its meta). With ``--per-scenario PATH`` it also prints each scenario (structure,
+heavy carriers, supply) with every player's figure, and writes every episode's row to ``PATH``:
+where a learner loses to the classical methods, on which kinds of scenario.
 
     python benchmarks/validate_checkpoints.py --distribution generalist_teams \\
         --checkpoints runs/a/checkpoints/best.pt runs/b/checkpoints/best.pt --methods greedy,lookahead
@@ -17,12 +19,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from arl.envs.config import SiteConfig, load_scenario
 from arl.envs.scenarios import load_scenario_distribution
-from arl.evaluation import Evaluation, evaluate
+from arl.evaluation import Evaluation, evaluate, write_csv
 from arl.registry import make_policy
 from arl.suite import aggregate, load_suite
 from arl.train import read_checkpoint
@@ -34,11 +37,26 @@ def checkpoint_site(path: Path) -> tuple[str, SiteConfig]:
     return meta["algo"], load_scenario(meta["site"])
 
 
+class Validation(NamedTuple):
+    """What :func:`validate` measured."""
+
+    sites: list[SiteConfig]  # the drawn scenarios (with the first checkpoint's observation settings)
+    rows: list[dict]  # the aggregate row of every checkpoint and method (:func:`arl.suite.aggregate`)
+    episodes: list[dict]  # one row per episode: player, scenario, what the scenario is, censored normalized TCT, metrics
+
+
+def _scenario_fields(index: int, site: SiteConfig) -> dict:
+    """What a per-episode row says about the scenario it was played on."""
+    return {"scenario": f"scenario{index}", "structure": site.structure, "n_depots": site.site.n_depots,
+            "depot_supply": site.site.depot_supply, "n_types": site.blocks.n_types, "n_heavy": site.fleet.n_heavy,
+            "deliveries_initial": site.deliveries.initial}
+
+
 def validate(distribution: str, checkpoints: list[Path], methods: list[str], scenarios: int, episodes: int,
-             seed: int, params_suite: str = "allocation") -> tuple[list[SiteConfig], list[dict]]:
-    """The drawn scenarios (with the first checkpoint's observation settings) and the aggregate
-    rows (:func:`arl.suite.aggregate`) of every checkpoint and method over them; a checkpoint's
-    row is labelled ``#i algo``; methods play with the parameters chosen on ``params_suite``."""
+             seed: int, params_suite: str = "allocation") -> Validation:
+    """Every checkpoint and method on ``scenarios`` scenarios drawn from ``distribution`` with
+    ``seed``, ``episodes`` episodes each; a checkpoint's rows are labelled ``#i algo``; methods
+    play with the parameters chosen on ``params_suite``."""
     params = load_suite(params_suite).params
     dist = load_scenario_distribution(distribution)
     draw = lambda like: [dist.sample(np.random.default_rng([seed, i]), like=like) for i in range(scenarios)]  # noqa: E731
@@ -54,7 +72,28 @@ def validate(distribution: str, checkpoints: list[Path], methods: list[str], sce
             evaluate(sites[j], label, lambda: make_policy(algo, params.get(algo), checkpoint=path, site=sites[j]), episodes, seed,
                      progress=False)
             for label, algo, path, sites in players]
-    return first, aggregate(results)
+    per_episode = [{"player": ev.method, **_scenario_fields(j, first[j]), "tct_censored_normalized": norm, **row}
+                   for j, evs in enumerate(results.values()) for ev in evs
+                   for norm, row in zip(ev.censored_normalized(), ev.rows)]
+    return Validation(first, aggregate(results), per_episode)
+
+
+def per_scenario_table(episodes: list[dict]) -> str:
+    """Markdown: each scenario (structure, heavy carriers, supply) with every player's mean
+    censored normalized TCT and its successes over its episodes."""
+    players = list(dict.fromkeys(r["player"] for r in episodes))
+    lines = ["| scenario | structure | heavy | supply | " + " | ".join(players) + " |", "|---" * (4 + len(players)) + "|"]
+    for scenario in dict.fromkeys(r["scenario"] for r in episodes):
+        rows = [r for r in episodes if r["scenario"] == scenario]
+        cells = []
+        for p in players:
+            mine = [r for r in rows if r["player"] == p]
+            cells.append(f"{np.mean([r['tct_censored_normalized'] for r in mine]):.3f} "
+                         f"({sum(bool(r['success']) for r in mine)}/{len(mine)})")
+        first = rows[0]
+        lines.append(f"| {scenario} | {first['structure']} | {first['n_heavy']} | {first['depot_supply']} | "
+                     + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main() -> None:
@@ -66,8 +105,10 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--seed", type=int, default=20_000, help="draws the scenarios and the episode seeds")
     parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters the methods play with")
+    parser.add_argument("--per-scenario", type=Path, default=None,
+                        help="also print each scenario's figures and write every episode's row to this CSV")
     args = parser.parse_args()
-    sites, rows = validate(args.distribution, args.checkpoints, [m for m in args.methods.split(",") if m],
+    sites, rows, episodes = validate(args.distribution, args.checkpoints, [m for m in args.methods.split(",") if m],
                            args.scenarios, args.episodes, args.seed, args.params_suite)
     print(f"{args.scenarios} scenarios of {args.distribution} drawn with seed {args.seed} (team sizes "
           f"{[s.n_robots for s in sites]}), {args.episodes} episodes each; checkpoints: "
@@ -79,6 +120,10 @@ def main() -> None:
               if "vs_best_mean" in r else "")
         print(f"| {r['method']} | {r['tct_norm_mean']:.3f} [{r['tct_norm_ci_lo']:.3f}, {r['tct_norm_ci_hi']:.3f}] | {vs} "
               f"| {r['ec_mean']:.1f} [{r['ec_ci_lo']:.1f}, {r['ec_ci_hi']:.1f}] | {r['sr']:.1f} |")
+    if args.per_scenario is not None:
+        write_csv(args.per_scenario, episodes)
+        print("\nPer scenario: mean normalized censored TCT (episodes finished of played)\n")
+        print(per_scenario_table(episodes))
 
 
 if __name__ == "__main__":

@@ -95,20 +95,28 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path):
     from arl.envs.generators import parse_spec
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from validate_checkpoints import validate
+    from validate_checkpoints import per_scenario_table, validate
 
-    sites, rows = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
-    again, rows_again = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
+    sites, rows, episodes = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
+    again, rows_again, _ = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
     assert [s.structure for s in sites] == [s.structure for s in again] and rows == rows_again
     assert all(parse_spec(s.structure)[1]["seed"] >= TRAIN_SEEDS[0] for s in sites)  # never the test split
     assert [r["method"] for r in rows] == ["greedy", "ptq"] and all(r["episodes"] == 2 for r in rows)
     assert all(np.isfinite(r["tct_norm_mean"]) and r["tct_norm_mean"] >= 1 for r in rows)
     assert rows[0]["vs_best_classical"] == "greedy" and rows[1]["vs_best_mean"] == rows[1]["tct_norm_mean"] - rows[0]["tct_norm_mean"]
+    assert [(e["player"], e["scenario"]) for e in episodes] == [
+        ("greedy", "scenario0"), ("ptq", "scenario0"), ("greedy", "scenario1"), ("ptq", "scenario1")]
+    assert [e["structure"] for e in episodes[::2]] == [s.structure for s in sites]
+    for method, row in zip(["greedy", "ptq"], rows):  # the aggregate is the mean of the per-scenario figures
+        mine = [e["tct_censored_normalized"] for e in episodes if e["player"] == method]
+        assert np.isclose(np.mean(mine), row["tct_norm_mean"])
+    table = per_scenario_table(episodes).splitlines()
+    assert len(table) == 4 and table[0].endswith("| greedy | ptq |") and sites[1].structure in table[3]
     from arl.cli import main
 
     run = tmp_path / "run"
     assert main(["train", "algo=iql_shared", "env=site10x100", "train.scenarios=generalist_teams", "env.obs.use_classes=true",
                  "train.n_envs=2", "train.steps_per_env=4", "train.iterations=1", "train.eval_episodes=1",
                  "train.eval_scenarios=1", "train.progress=false", "logger.wandb.mode=disabled", f"output={run}"]) == 0
-    _, rows = validate("generalist_teams", [run / "checkpoints" / "best.pt"], ["greedy"], scenarios=2, episodes=1, seed=3)
+    _, rows, _ = validate("generalist_teams", [run / "checkpoints" / "best.pt"], ["greedy"], scenarios=2, episodes=1, seed=3)
     assert [r["method"] for r in rows] == ["#0 iql_shared", "greedy"] and np.isfinite(rows[0]["vs_best_mean"])
