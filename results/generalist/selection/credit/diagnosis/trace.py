@@ -37,7 +37,7 @@ print("end time", round(core.site.time, 1), "statuses", [STATUS_NAMES[s] for s i
 holders = np.flatnonzero(st.task >= 0)
 blk = st.task[holders]
 print("holders", holders, "blocks", blk, "mass", st.block_mass[blk], "payload", st.payload_limit)
-# last 10 decision epochs: who decides, what they choose
+# the last six decision epochs: who decides, what they choose
 acts = core.site.actions
 for t, task, a, need, mask, bs in log[-6:]:
     print(f"t={t:.1f} deciding={np.flatnonzero(need).tolist()} actions={a[need].tolist()} legal_tasks={[int(mask[i,:acts.k].sum()) for i in np.flatnonzero(need)]} open={int((bs == BlockState.OPEN).sum())}")
