@@ -61,7 +61,7 @@ def free_times(site: Site) -> tuple[np.ndarray, np.ndarray]:
     """``(free_at, free_pos)``: for every robot of ``site``, the simulated time (s) when it is next
     free to take a task (now for a deciding robot; when its errand or its wait ends for a busy one;
     inf for a down one) and where it will be then ((n, 2) m: the placing pose of the block it
-    fetches or carries, its charger, or where it is)."""
+    fetches, carries or places, its charger, or where it is: :meth:`SiteLayout.errand_ends`)."""
     st, cfg, lay, now = site.state, site.cfg, site.layout, site.time
     status = st.status
     v, a = st.max_speed, st.max_accel

@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 import numpy as np
 from tqdm import tqdm
 
-from .algos.base import Policy, decision_context
+from .algos.base import DecisionContext, Policy, decision_context
 from .envs.config import SiteConfig
 from .envs.core import EnvCore
 from .envs.schema import param
@@ -127,8 +127,10 @@ class Evaluation:
         return out
 
 
-def run_episode(core: EnvCore, policy: Policy, seed: int) -> dict:
-    """Play one episode; return its metrics row."""
+def run_episode(core: EnvCore, policy: Policy, seed: int,
+                on_decision: Callable[[DecisionContext, np.ndarray], None] | None = None) -> dict:
+    """Play one episode; return its metrics row. ``on_decision(ctx, actions)``, if given, sees
+    every decision epoch's context and the actions chosen in it (for traces of an episode)."""
     tr = core.reset(seed)
     policy.reset(policy_seed(seed))
     act_s, decisions = 0.0, 0
@@ -137,6 +139,8 @@ def run_episode(core: EnvCore, policy: Policy, seed: int) -> dict:
         start = time.perf_counter()
         actions = policy.act(ctx)
         act_s += time.perf_counter() - start
+        if on_decision is not None:
+            on_decision(ctx, actions)
         decisions += int(ctx.needs_decision.sum())
         tr = core.step(actions)
     m = core.site.episode_metrics()

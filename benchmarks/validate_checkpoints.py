@@ -42,7 +42,7 @@ class Validation(NamedTuple):
 
     sites: list[SiteConfig]  # the drawn scenarios (with the first checkpoint's observation settings)
     rows: list[dict]  # the aggregate row of every checkpoint and method (:func:`arl.suite.aggregate`)
-    episodes: list[dict]  # one row per episode: player, scenario, what the scenario is, censored normalized TCT, metrics
+    episodes: list[dict]  # one row per episode: its metrics (method: the player), what the scenario is, censored normalized TCT
 
 
 def _scenario_fields(index: int, site: SiteConfig) -> dict:
@@ -52,14 +52,20 @@ def _scenario_fields(index: int, site: SiteConfig) -> dict:
             "deliveries_initial": site.deliveries.initial}
 
 
+def draw_scenarios(distribution: str, seed: int, scenarios: int, like: SiteConfig | None) -> list[SiteConfig]:
+    """The ``scenarios`` validation scenarios of ``distribution`` that ``seed`` draws (as ``arl
+    train`` draws its own from ``train.eval_seed``), with the observation settings of ``like``."""
+    dist = load_scenario_distribution(distribution)
+    return [dist.sample(np.random.default_rng([seed, i]), like=like) for i in range(scenarios)]
+
+
 def validate(distribution: str, checkpoints: list[Path], methods: list[str], scenarios: int, episodes: int,
              seed: int, params_suite: str = "allocation") -> Validation:
     """Every checkpoint and method on ``scenarios`` scenarios drawn from ``distribution`` with
     ``seed``, ``episodes`` episodes each; a checkpoint's rows are labelled ``#i algo``; methods
     play with the parameters chosen on ``params_suite``."""
     params = load_suite(params_suite).params
-    dist = load_scenario_distribution(distribution)
-    draw = lambda like: [dist.sample(np.random.default_rng([seed, i]), like=like) for i in range(scenarios)]  # noqa: E731
+    draw = lambda like: draw_scenarios(distribution, seed, scenarios, like)  # noqa: E731
     players = []
     for i, path in enumerate(checkpoints):
         algo, like = checkpoint_site(path)
@@ -72,8 +78,8 @@ def validate(distribution: str, checkpoints: list[Path], methods: list[str], sce
             evaluate(sites[j], label, lambda: make_policy(algo, params.get(algo), checkpoint=path, site=sites[j]), episodes, seed,
                      progress=False)
             for label, algo, path, sites in players]
-    per_episode = [{"player": ev.method, **_scenario_fields(j, first[j]), "tct_censored_normalized": norm, **row}
-                   for j, evs in enumerate(results.values()) for ev in evs
+    per_episode = [{**row, **_scenario_fields(j, first[j]), "tct_censored_normalized": norm}
+                   for j in range(scenarios) for ev in results[f"scenario{j}"]
                    for norm, row in zip(ev.censored_normalized(), ev.rows)]
     return Validation(first, aggregate(results), per_episode)
 
@@ -81,13 +87,13 @@ def validate(distribution: str, checkpoints: list[Path], methods: list[str], sce
 def per_scenario_table(episodes: list[dict]) -> str:
     """Markdown: each scenario (structure, heavy carriers, supply) with every player's mean
     censored normalized TCT and its successes over its episodes."""
-    players = list(dict.fromkeys(r["player"] for r in episodes))
+    players = list(dict.fromkeys(r["method"] for r in episodes))
     lines = ["| scenario | structure | heavy | supply | " + " | ".join(players) + " |", "|---" * (4 + len(players)) + "|"]
     for scenario in dict.fromkeys(r["scenario"] for r in episodes):
         rows = [r for r in episodes if r["scenario"] == scenario]
         cells = []
         for p in players:
-            mine = [r for r in rows if r["player"] == p]
+            mine = [r for r in rows if r["method"] == p]
             cells.append(f"{np.mean([r['tct_censored_normalized'] for r in mine]):.3f} "
                          f"({sum(bool(r['success']) for r in mine)}/{len(mine)})")
         first = rows[0]
@@ -108,8 +114,10 @@ def main() -> None:
     parser.add_argument("--per-scenario", type=Path, default=None,
                         help="also print each scenario's figures and write every episode's row to this CSV")
     args = parser.parse_args()
+    if args.per_scenario is not None and not args.per_scenario.parent.is_dir():
+        parser.error(f"--per-scenario: folder {args.per_scenario.parent} does not exist")
     sites, rows, episodes = validate(args.distribution, args.checkpoints, [m for m in args.methods.split(",") if m],
-                           args.scenarios, args.episodes, args.seed, args.params_suite)
+                                     args.scenarios, args.episodes, args.seed, args.params_suite)
     print(f"{args.scenarios} scenarios of {args.distribution} drawn with seed {args.seed} (team sizes "
           f"{[s.n_robots for s in sites]}), {args.episodes} episodes each; checkpoints: "
           + ", ".join(f"#{i} {p}" for i, p in enumerate(args.checkpoints)) + "\n")

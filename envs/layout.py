@@ -1,7 +1,9 @@
 """Static geometry of a site: where blocks, placing poses, depots and chargers are, and paths.
 
 Everything here is fixed for a scenario (it depends on the config and the structure, not on the
-episode), so it is computed once and shared by every episode of a :class:`~arl.envs.site.Site`.
+episode), so it is computed once and shared by every episode of a :class:`~arl.envs.site.Site`;
+:meth:`SiteLayout.errand_ends` looks up in these tables where a robot's errand ends, given the
+episode's status and pose or charger indices.
 Robots drive around the structure's footprint inflated by ``robot.radius + site.clearance`` (the
 keep-out box); they place from poses on that box's boundary, spaced so two robots fit side by side.
 """

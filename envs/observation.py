@@ -272,8 +272,8 @@ class ObservationBuilder:
                         st.max_speed[rows], st.battery_capacity[rows], self.height_scale, self.m_rob, self.m_blk, out)
 
     def remaining(self, rows: np.ndarray) -> np.ndarray:
-        """(R, n) estimated seconds until each robot's current task or errand ends (0 without one;
-        :func:`_remaining`), which s_task shows and s_rival counts."""
+        """(R, n) estimated seconds until each robot's current task, errand or wait ends (0 without
+        any; :func:`_remaining`), which s_task shows and s_rival counts."""
         st, cfg = self.store, self.cfg
         lay = st.scenario.layout
         out = np.empty(st.status[rows].shape)

@@ -1,6 +1,7 @@
 """The benchmark scripts run as documented (tiny budgets) and write the JSON fields the
 side-by-side comparisons read."""
 
+import csv
 import json
 import subprocess
 import sys
@@ -88,7 +89,7 @@ def test_status_occupancy_runs_on_the_smoke_suite(tmp_path):
     assert abs(sum(rows["small/greedy"]["status_share"].values()) - 1) < 1e-3
 
 
-def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path):
+def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, monkeypatch, capsys):
     import numpy as np
 
     from arl.envs.scenarios import TRAIN_SEEDS
@@ -104,11 +105,11 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path):
     assert [r["method"] for r in rows] == ["greedy", "ptq"] and all(r["episodes"] == 2 for r in rows)
     assert all(np.isfinite(r["tct_norm_mean"]) and r["tct_norm_mean"] >= 1 for r in rows)
     assert rows[0]["vs_best_classical"] == "greedy" and rows[1]["vs_best_mean"] == rows[1]["tct_norm_mean"] - rows[0]["tct_norm_mean"]
-    assert [(e["player"], e["scenario"]) for e in episodes] == [
+    assert [(e["method"], e["scenario"]) for e in episodes] == [
         ("greedy", "scenario0"), ("ptq", "scenario0"), ("greedy", "scenario1"), ("ptq", "scenario1")]
     assert [e["structure"] for e in episodes[::2]] == [s.structure for s in sites]
     for method, row in zip(["greedy", "ptq"], rows):  # the aggregate is the mean of the per-scenario figures
-        mine = [e["tct_censored_normalized"] for e in episodes if e["player"] == method]
+        mine = [e["tct_censored_normalized"] for e in episodes if e["method"] == method]
         assert np.isclose(np.mean(mine), row["tct_norm_mean"])
     table = per_scenario_table(episodes).splitlines()
     assert len(table) == 4 and table[0].endswith("| greedy | ptq |") and sites[1].structure in table[3]
@@ -120,3 +121,34 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path):
                  "train.eval_scenarios=1", "train.progress=false", "logger.wandb.mode=disabled", f"output={run}"]) == 0
     _, rows, _ = validate("generalist_teams", [run / "checkpoints" / "best.pt"], ["greedy"], scenarios=2, episodes=1, seed=3)
     assert [r["method"] for r in rows] == ["#0 iql_shared", "greedy"] and np.isfinite(rows[0]["vs_best_mean"])
+    import validate_checkpoints
+
+    out = tmp_path / "episodes.csv"
+    monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
+                                      str(run / "checkpoints" / "best.pt"), "--methods", "greedy", "--scenarios", "2",
+                                      "--episodes", "1", "--seed", "3", "--per-scenario", str(out)])
+    validate_checkpoints.main()
+    printed = capsys.readouterr().out
+    with open(out) as fh:
+        written = list(csv.DictReader(fh))
+    assert [(r["method"], r["scenario"]) for r in written] == [
+        ("#0 iql_shared", "scenario0"), ("greedy", "scenario0"), ("#0 iql_shared", "scenario1"), ("greedy", "scenario1")]
+    assert "| scenario | structure | heavy | supply | #0 iql_shared | greedy |" in printed
+    monkeypatch.setattr(sys, "argv", [*sys.argv[:-1], str(tmp_path / "missing" / "episodes.csv")])
+    with pytest.raises(SystemExit):
+        validate_checkpoints.main()
+    assert "--per-scenario: folder" in capsys.readouterr().err
+
+
+def test_trace_episode_follows_the_heavy_carriers():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from trace_episode import trace
+
+    t = trace("generalist", 10000, 4, 2, 0, "greedy")  # validation scenario 2 has two heavy carriers
+    assert len(t.heavy) == 2 and t.metrics["blocks_placed"] > 0
+    heavy_taken = [block for r in t.heavy for _, block, heavy in t.taken[r] if heavy]
+    assert len(heavy_taken) == len(set(heavy_taken)) > 0  # each heavy block carried once, and only by a heavy carrier
+    for r in t.heavy:
+        times = [time for time, _, _ in t.taken[r]]
+        assert times == sorted(times)
+    assert all(b == -1 for b in t.end_task) or not t.metrics["success"]

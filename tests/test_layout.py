@@ -2,6 +2,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from arl.envs.codes import Status
 from arl.envs.config import load_scenario
 from arl.envs.layout import build_layout
 from arl.envs.structure import load_structure
@@ -45,3 +46,16 @@ def test_path_lengths_are_a_table_of_single_lookups():
     assert table.shape == (30, len(LAYOUT.depots))
     for i, s in enumerate(starts):
         assert np.array_equal(table[i], LAYOUT.path_lengths(s, LAYOUT.depots)[0])
+
+
+def test_an_errand_ends_at_its_placing_pose_its_charger_or_where_the_robot_is():
+    lay = LAYOUT
+    status = np.array([[Status.TO_DEPOT, Status.PLACING, Status.TO_CHARGER, Status.CHARGING, Status.IDLE,
+                        Status.WAITING, Status.FAILED, Status.TO_SITE]])
+    pose = np.array([[3, 5, -1, -1, -1, -1, -1, 7]])
+    charger = np.array([[-1, -1, 1, 2, -1, -1, -1, -1]])
+    pos = np.arange(16, dtype=float).reshape(1, 8, 2)
+    ends = lay.errand_ends(status, pose, charger, pos)
+    expected = np.stack([lay.poses[3], lay.poses[5], lay.chargers[1], lay.chargers[2], pos[0, 4], pos[0, 5], pos[0, 6],
+                         lay.poses[7]])
+    assert ends.shape == (1, 8, 2) and np.array_equal(ends[0], expected)
