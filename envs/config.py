@@ -126,6 +126,7 @@ class ObsConfig:
     use_classes: bool = False  # include s_class (own speed class and payload, each slot's block type and mass); off: the layout the shipped checkpoints know
     use_deliveries: bool = False  # include s_delivery (blocks still to be delivered, time to the next delivery, each slot's depot stock); off: the layout the shipped checkpoints know
     use_rivals: bool = False  # include s_rival (per slot: how much sooner another robot could reach its depot, from when and where its errand ends; what share of the others could); off: the layout the shipped checkpoints know
+    use_backlog: bool = False  # include s_backlog (the unclaimed heavy blocks against the up robots able to lift them: what a heavy carrier weighs before it takes a light block); off: the layout the shipped checkpoints know
     broadcast_period: float = param(5.0, gt=0)  # seconds between global-progress broadcasts
     n_near_robots: int = param(3, ge=0)  # nearest other robots in s_local
     n_near_blocks: int = param(3, ge=0)  # nearest placed blocks in s_local

@@ -1,7 +1,8 @@
 """Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery, s_rival]`` and the
 global ``state``, as numpy (``s_class``, the robot's class and each offered block's type, only with
 ``obs.use_classes``; ``s_delivery``, the material deliveries, only with ``obs.use_deliveries``;
-``s_rival``, each offered task's foresighted contention, only with ``obs.use_rivals``).
+``s_rival``, each offered task's foresighted contention, only with ``obs.use_rivals``; ``s_backlog``,
+the heavy blocks' backlog against the robots able to lift them, only with ``obs.use_backlog``).
 
 Built for many sites at once: every function reads rows of a :class:`~arl.envs.store.SiteStore`
 and returns arrays with a leading site axis, so a batch of B sites costs one vectorized pass.
@@ -26,7 +27,9 @@ from .store import GLOBAL_HEAD, SiteStore, global_vectors
 ETA_SCALE = 60.0  # seconds that map to 1.0 in time-like features
 TASK_SLOT_FEATURES = ("pick_dx", "pick_dy", "place_dx", "place_dy", "eta", "priority", "layer", "contention", "valid")
 OWN_FEATURES = 2 + 2 + 1 + 1 + N_STATUS  # position, velocity, battery, carrying, status one-hot
-_OPEN = int(BlockState.OPEN)
+_OPEN, _LOCKED = int(BlockState.OPEN), int(BlockState.LOCKED)
+BACKLOG_FEATURES = ("heavy_pressure", "heavy_open_per_lifter", "heavy_left")
+HEAVY_PRESSURE_CAP = 4.0  # heavy_pressure saturates at this many times a robot's fair share
 _TO_DEPOT, _QUEUE_DEPOT, _PICKING = int(Status.TO_DEPOT), int(Status.QUEUE_DEPOT), int(Status.PICKING)
 _TO_SITE, _PLACING, _CHARGING, _WAITING = int(Status.TO_SITE), int(Status.PLACING), int(Status.CHARGING), int(Status.WAITING)
 _TO_CHARGER, _QUEUE_CHARGER = int(Status.TO_CHARGER), int(Status.QUEUE_CHARGER)
@@ -236,8 +239,9 @@ class ObservationBuilder:
         self.class_size = 2 + 2 * self.k if o.use_classes else 0
         self.delivery_size = 2 + self.k if o.use_deliveries else 0
         self.rival_size = 2 * self.k if o.use_rivals else 0
+        self.backlog_size = len(BACKLOG_FEATURES) if o.use_backlog else 0
         self.size = (self.local_size + self.task_size + self.global_size + self.class_size + self.delivery_size
-                     + self.rival_size)
+                     + self.rival_size + self.backlog_size)
         self.state_size = OWN_FEATURES * self.n + GLOBAL_HEAD + o.n_layer_bins
         self.column_xy = store.scenario.column_xy
         self.block_z = store.scenario.block_z
@@ -348,6 +352,29 @@ class ObservationBuilder:
         _rival_features(pos, st.offers[rows], st.offer_depot[rows], status, remaining, ends, lay.depots,
                         st.block_mass[rows], st.payload_limit[rows], st.max_speed[rows], *lay.keepout, out)
 
+    def backlog_part(self, rows: np.ndarray, out: np.ndarray) -> None:
+        """s_backlog of every robot of the sites at ``rows`` into ``out`` (R, n, 3), the same for
+        every robot of a site. Heavy blocks are those some robot cannot lift, lifters the up robots
+        that can lift the heaviest block, and a block is waiting while nobody has claimed it. Then:
+        the waiting heavy blocks per lifter over the waiting blocks per up robot (over
+        ``HEAVY_PRESSURE_CAP``, at most 1; 1 with heavy blocks waiting and no lifter up), so above
+        1 / cap the lifters are the bottleneck and a light block costs them; the open heavy blocks
+        per lifter (at most 1); the share of the structure that is waiting heavy blocks. All 0 on a
+        site whose every robot lifts every block."""
+        st = self.store
+        mass, payload, state = st.block_mass[rows], st.payload_limit[rows], st.block_state[rows]
+        heavy = mass > payload.min(axis=1, keepdims=True)  # (R, B)
+        waiting = (state == _LOCKED) | (state == _OPEN)
+        up = ~DOWN[st.status[rows]]  # (R, n)
+        lifters = (up & (payload >= mass.max(axis=1, keepdims=True))).sum(axis=1)
+        heavy_waiting = (heavy & waiting).sum(axis=1)
+        share = waiting.sum(axis=1) / np.maximum(1, up.sum(axis=1))  # waiting blocks per up robot
+        with np.errstate(divide="ignore", invalid="ignore"):
+            pressure = np.where(heavy_waiting > 0, heavy_waiting / lifters / share, 0.0)
+        out[..., 0] = np.minimum(pressure / HEAVY_PRESSURE_CAP, 1.0)[:, None]
+        out[..., 1] = np.minimum((heavy & (state == _OPEN)).sum(axis=1) / np.maximum(1, lifters), 1.0)[:, None]
+        out[..., 2] = (heavy_waiting / mass.shape[1])[:, None]
+
     # ------------------------------------------------------------------ public
     def slot_layout(self) -> tuple[np.ndarray, np.ndarray]:
         """Where each candidate slot's features lie in an observation, for encoders that treat the
@@ -380,8 +407,8 @@ class ObservationBuilder:
         rows = np.asarray(rows, dtype=np.int64)
         o = self.cfg.obs
         out = np.empty((len(rows), self.n, self.size), dtype=np.float32)  # the parts write their float64 values into it
-        sizes = [self.local_size, self.task_size, self.global_size, self.class_size, self.delivery_size]
-        local, task, glob, classes, deliveries, rivals = np.split(out, np.cumsum(sizes), axis=-1)
+        sizes = [self.local_size, self.task_size, self.global_size, self.class_size, self.delivery_size, self.rival_size]
+        local, task, glob, classes, deliveries, rivals, backlog = np.split(out, np.cumsum(sizes), axis=-1)
         if o.use_local:
             sigma = self.cfg.faults.sensor_noise
             noise = None
@@ -399,6 +426,8 @@ class ObservationBuilder:
             self.deliveries_part(rows, deliveries)
         if o.use_rivals:
             self.rivals_part(rows, remaining, rivals)
+        if o.use_backlog:
+            self.backlog_part(rows, backlog)
         return out
 
     def state(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from arl.envs.codes import CHARGE_ERRAND, DOWN, Status
+from arl.envs.codes import CHARGE_ERRAND, DOWN, BlockState, Status
 from arl.envs.config import load_scenario
 from arl.envs.core import EnvCore
-from arl.envs.observation import ETA_SCALE, TASK_SLOT_FEATURES
+from arl.envs.observation import BACKLOG_FEATURES, ETA_SCALE, HEAVY_PRESSURE_CAP, TASK_SLOT_FEATURES
 
 
 def sizes(**overrides):
@@ -133,4 +133,57 @@ def test_rival_columns_belong_to_the_slots(classes, deliveries):
     slots, context = obs.slot_layout()
     rival_columns = obs.size - 2 * k + np.arange(2 * k)
     assert (slots[:, -2:] == rival_columns.reshape(k, 2)).all() and not set(rival_columns) & set(context)
+    assert sorted(np.concatenate([slots.ravel(), context])) == list(range(obs.size))
+
+
+def _backlog_reference(st):
+    """s_backlog recomputed block by block and robot by robot from its definition."""
+    light_limit, heaviest = st.payload_limit.min(), st.block_mass.max()
+    waiting = [t for t in range(len(st.block_state)) if st.block_state[t] in (BlockState.LOCKED, BlockState.OPEN)]
+    heavy = [t for t in waiting if st.block_mass[t] > light_limit]
+    heavy_open = [t for t in heavy if st.block_state[t] == BlockState.OPEN]
+    up = [r for r in range(len(st.status)) if not DOWN[st.status[r]]]
+    lifters = [r for r in up if st.payload_limit[r] >= heaviest]
+    if not heavy:
+        pressure = 0.0
+    elif not lifters:
+        pressure = 1.0
+    else:
+        pressure = min(1.0, len(heavy) / len(lifters) / (len(waiting) / max(1, len(up))) / HEAVY_PRESSURE_CAP)
+    return np.array([pressure, min(1.0, len(heavy_open) / max(1, len(lifters))), len(heavy) / len(st.block_state)])
+
+
+def test_backlog_part_follows_its_definition():
+    heavy = {"fleet": {"n_heavy": 2}, "blocks": {"n_types": 2, "heavy_mass": 12.0},
+             "faults": {"downtime_fraction": 0.3, "mean_repair_time": 40.0}}
+    core = EnvCore(load_scenario("site10x100", obs={"use_backlog": True}, **heavy))
+    tr = core.reset(5)
+    n_part = len(BACKLOG_FEATURES)
+    assert core.obs.size == EnvCore(load_scenario("site10x100", **heavy)).obs.size + n_part
+    seen, lifter_down = [], False
+    for _ in range(300):
+        st = core.site.state
+        ref = _backlog_reference(st)
+        assert np.allclose(tr.observation[:, -n_part:], ref[None], atol=1e-6)
+        seen.append(ref)
+        lifter_down |= bool(DOWN[st.status[st.payload_limit >= st.block_mass.max()]].any())
+        tr = core.step(tr.action_mask.argmax(1))
+    seen = np.array(seen)
+    assert lifter_down and (seen[:, 0] == 1).any() and ((seen[:, 0] > 0) & (seen[:, 0] < 1)).any()
+    assert (seen[:, 1] > 0).any() and (np.diff(seen[:, 2]) < 0).any()
+
+
+def test_backlog_part_is_zero_when_every_robot_lifts_every_block():
+    core = EnvCore(load_scenario("site_small", obs={"use_backlog": True}, blocks={"n_types": 2}))
+    tr = core.reset(0)
+    for _ in range(20):
+        assert (tr.observation[:, -len(BACKLOG_FEATURES):] == 0).all()
+        tr = core.step(tr.action_mask.argmax(1))
+
+
+def test_backlog_columns_are_context():
+    obs = EnvCore(load_scenario("site_small", obs={"use_backlog": True, "use_classes": True, "use_rivals": True})).obs
+    slots, context = obs.slot_layout()
+    backlog_columns = obs.size - len(BACKLOG_FEATURES) + np.arange(len(BACKLOG_FEATURES))
+    assert set(backlog_columns) <= set(context) and not set(backlog_columns) & set(slots.ravel())
     assert sorted(np.concatenate([slots.ravel(), context])) == list(range(obs.size))
