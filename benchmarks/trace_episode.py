@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import NamedTuple
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from arl.envs.core import EnvCore
 from arl.evaluation import episode_seeds, run_episode
 from arl.registry import make_policy
 from arl.suite import load_suite
-from validate_checkpoints import checkpoint_site, draw_scenarios
+from validate_checkpoints import checkpoint_site, draw_scenarios, variant_indices
 
 
 class Trace(NamedTuple):
@@ -38,12 +38,13 @@ class Trace(NamedTuple):
 
 
 def trace(distribution: str, seed: int, episodes: int, scenario: int, episode: int, player: str,
-          params_suite: str = "allocation") -> Trace:
-    """Play the episode (``player``: a checkpoint path or a classical method's name) and record
+          params_suite: str = "allocation", variants: Sequence[int] | None = None) -> Trace:
+    """Play the episode (``player``: a checkpoint path or a classical method's name) of the
+    validation scenarios that ``validate_checkpoints`` draws with the same arguments, and record
     the tasks each heavy carrier took."""
     path = Path(player) if player.endswith(".pt") else None
     algo, like = checkpoint_site(path) if path else (player, None)
-    site = draw_scenarios(distribution, seed, scenario + 1, like)[scenario]
+    site = draw_scenarios(distribution, seed, scenario + 1, like, variants)[scenario]
     core = EnvCore(site)
     policy = make_policy(algo, load_suite(params_suite).params.get(algo), checkpoint=path, site=site)
     payload, mass = core.site.state.payload_limit, core.site.state.block_mass
@@ -70,10 +71,13 @@ def main() -> None:
     parser.add_argument("--episode", type=int, required=True)
     parser.add_argument("--player", required=True, help="a checkpoint (.pt) or a classical method's name")
     parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters a method plays with")
+    parser.add_argument("--variants", type=variant_indices, default=None,
+                        help="comma-separated indices of the distribution's variants to draw from (default: all)")
     args = parser.parse_args()
     if not 0 <= args.episode < args.episodes:
         parser.error(f"--episode: {args.episode} not in 0..{args.episodes - 1}")
-    t = trace(args.distribution, args.seed, args.episodes, args.scenario, args.episode, args.player, args.params_suite)
+    t = trace(args.distribution, args.seed, args.episodes, args.scenario, args.episode, args.player, args.params_suite,
+              args.variants)
     m = t.metrics
     print(f"{args.player} on scenario {args.scenario}, episode {args.episode}: finished {bool(m['success'])}, "
           f"{m['blocks_placed']} of {m['blocks_total']} blocks placed, ended at {m['time']:.1f} s")

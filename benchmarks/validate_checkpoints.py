@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import NamedTuple
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from arl.envs.config import SiteConfig, load_scenario
+from arl.envs.config import ConfigError, SiteConfig, load_scenario
 from arl.envs.scenarios import load_scenario_distribution
 from arl.evaluation import Evaluation, evaluate, write_csv
 from arl.registry import make_policy
@@ -52,20 +52,24 @@ def _scenario_fields(index: int, site: SiteConfig) -> dict:
             "deliveries_initial": site.deliveries.initial}
 
 
-def draw_scenarios(distribution: str, seed: int, scenarios: int, like: SiteConfig | None) -> list[SiteConfig]:
+def draw_scenarios(distribution: str, seed: int, scenarios: int, like: SiteConfig | None,
+                   variants: Sequence[int] | None = None) -> list[SiteConfig]:
     """The ``scenarios`` validation scenarios of ``distribution`` that ``seed`` draws (as ``arl
-    train`` draws its own from ``train.eval_seed``), with the observation settings of ``like``."""
+    train`` draws its own from ``train.eval_seed``), with the observation settings of ``like``;
+    with ``variants``, of only those variants of the distribution (indices into its list)."""
     dist = load_scenario_distribution(distribution)
+    if variants is not None:
+        dist = dist.restricted(variants)
     return [dist.sample(np.random.default_rng([seed, i]), like=like) for i in range(scenarios)]
 
 
 def validate(distribution: str, checkpoints: list[Path], methods: list[str], scenarios: int, episodes: int,
-             seed: int, params_suite: str = "allocation") -> Validation:
-    """Every checkpoint and method on ``scenarios`` scenarios drawn from ``distribution`` with
-    ``seed``, ``episodes`` episodes each; a checkpoint's rows are labelled ``#i algo``; methods
-    play with the parameters chosen on ``params_suite``."""
+             seed: int, params_suite: str = "allocation", variants: Sequence[int] | None = None) -> Validation:
+    """Every checkpoint and method on ``scenarios`` scenarios drawn from ``distribution`` (only
+    its ``variants``, if given) with ``seed``, ``episodes`` episodes each; a checkpoint's rows are
+    labelled ``#i algo``; methods play with the parameters chosen on ``params_suite``."""
     params = load_suite(params_suite).params
-    draw = lambda like: draw_scenarios(distribution, seed, scenarios, like)  # noqa: E731
+    draw = lambda like: draw_scenarios(distribution, seed, scenarios, like, variants)  # noqa: E731
     players = []
     for i, path in enumerate(checkpoints):
         algo, like = checkpoint_site(path)
@@ -102,6 +106,14 @@ def per_scenario_table(episodes: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def variant_indices(text: str) -> list[int]:
+    """``--variants``: comma-separated integers."""
+    try:
+        return [int(i) for i in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"comma-separated variant indices, got {text!r}") from None
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--distribution", required=True)
@@ -111,14 +123,20 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--seed", type=int, default=20_000, help="draws the scenarios and the episode seeds")
     parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters the methods play with")
+    parser.add_argument("--variants", type=variant_indices, default=None,
+                        help="comma-separated indices of the distribution's variants to draw from (default: all)")
     parser.add_argument("--per-scenario", type=Path, default=None,
                         help="also print each scenario's figures and write every episode's row to this CSV")
     args = parser.parse_args()
     if args.per_scenario is not None and not args.per_scenario.parent.is_dir():
         parser.error(f"--per-scenario: folder {args.per_scenario.parent} does not exist")
-    sites, rows, episodes = validate(args.distribution, args.checkpoints, [m for m in args.methods.split(",") if m],
-                                     args.scenarios, args.episodes, args.seed, args.params_suite)
-    print(f"{args.scenarios} scenarios of {args.distribution} drawn with seed {args.seed} (team sizes "
+    try:
+        sites, rows, episodes = validate(args.distribution, args.checkpoints, [m for m in args.methods.split(",") if m],
+                                         args.scenarios, args.episodes, args.seed, args.params_suite, args.variants)
+    except ConfigError as e:
+        parser.error(str(e))
+    only = "" if args.variants is None else f" (variants {','.join(map(str, args.variants))})"
+    print(f"{args.scenarios} scenarios of {args.distribution}{only} drawn with seed {args.seed} (team sizes "
           f"{[s.n_robots for s in sites]}), {args.episodes} episodes each; checkpoints: "
           + ", ".join(f"#{i} {p}" for i, p in enumerate(args.checkpoints)) + "\n")
     print("| method | norm. censored TCT [95% CI] | − best classical [paired 95% CI] | EC (kJ) [95% CI] | SR (%) |")

@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import copy
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import yaml
@@ -44,6 +44,15 @@ class ScenarioDistribution:
     variants: tuple[Mapping[str, Any], ...]
     choose: Mapping[str, tuple[Any, ...]]
     team_sizes: frozenset[int]  # every n_robots a draw can have
+
+    def restricted(self, variants: Sequence[int]) -> "ScenarioDistribution":
+        """The distribution with only the variants at ``variants`` (indices into its list): a
+        validation set of one kind of scenario, drawn the same way."""
+        bad = [i for i in variants if not 0 <= i < len(self.variants)]
+        if bad or not variants:
+            raise ConfigError(f"variants: indices into the {len(self.variants)} variants of {self.name} "
+                              f"(0..{len(self.variants) - 1}), got {list(variants)}")
+        return replace(self, variants=tuple(self.variants[i] for i in variants))
 
     def sample(self, rng: np.random.Generator, like: SiteConfig | None = None) -> SiteConfig:
         """A scenario drawn from the distribution, with the observation and decision settings of

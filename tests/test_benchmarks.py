@@ -138,6 +138,12 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
     assert "--per-scenario: folder" in capsys.readouterr().err
+    heavy, _, _ = validate("generalist", [], ["greedy"], scenarios=2, episodes=1, seed=3, variants=[4])
+    assert all(s.fleet.n_heavy > 0 for s in heavy)
+    monkeypatch.setattr(sys, "argv", [*sys.argv[:-2], "--variants", "99"])
+    with pytest.raises(SystemExit):
+        validate_checkpoints.main()
+    assert "variants: indices into the" in capsys.readouterr().err
 
 
 def test_trace_episode_follows_the_heavy_carriers():

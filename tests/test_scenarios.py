@@ -30,6 +30,19 @@ def test_draws_are_valid_varied_reproducible_and_keep_to_the_training_seeds():
         BatchCore(d)  # lays out: every drawn structure is buildable there
 
 
+def test_a_restricted_distribution_draws_only_its_variants_and_refuses_bad_indices():
+    dist = load_scenario_distribution("generalist")
+    heavy = [i for i, v in enumerate(dist.variants) if v.get("fleet", {}).get("n_heavy")]
+    only = dist.restricted(heavy)
+    draws = [only.sample(np.random.default_rng(i), like=LIKE) for i in range(12)]
+    assert len(heavy) >= 2 and all(d.fleet.n_heavy > 0 for d in draws)
+    assert {d.fleet.n_heavy for d in draws} == {dist.variants[i]["fleet"]["n_heavy"] for i in heavy}
+    assert only.choose == dist.choose and only.team_sizes == dist.team_sizes
+    for bad in ([], [len(dist.variants)], [-1]):
+        with pytest.raises(ConfigError, match=f"variants: indices into the {len(dist.variants)} variants"):
+            dist.restricted(bad)
+
+
 def test_bad_distributions_name_the_field():
     base = {"name": "x", "env": "site10x100", "structures": "train"}
     with pytest.raises(ConfigError, match=r"variants\[0\].obs: not allowed"):
