@@ -40,7 +40,7 @@ from torchrl.record.loggers import CSVLogger
 
 from .algos.base import decision_context
 from .collect import collect
-from .configs import CONFIG_ROOT, shipped
+from .configs import CONFIG_ROOT, config_file, shipped
 from .envs.config import ConfigError, FaultConfig, SiteConfig, load_scenario
 from .envs.core import EnvCore
 from .envs.render import write_episode_gif
@@ -328,7 +328,17 @@ def _train_settings(cfg: DictConfig) -> tuple[TrainConfig, dict[str, Any]]:
         reward_transform(terms)
     except ConfigError as exc:
         raise UsageError(str(exc)) from None
+    _mark_modified_reward(cfg, terms)
     return train_cfg, terms
+
+
+def _mark_modified_reward(cfg: DictConfig, terms: dict[str, Any]) -> None:
+    """Rename ``reward.name`` to ``NAME-modified`` when overrides changed the terms of the shipped
+    reward ``NAME``, so the recorded ``config.yaml`` and the default run folder do not name a
+    reward the run did not use."""
+    shipped_file = config_file(cfg.reward.name, "reward")
+    if shipped_file.is_file() and (OmegaConf.to_container(OmegaConf.load(shipped_file), resolve=True) or {}).get("terms") != terms:
+        cfg.reward.name = f"{cfg.reward.name}-modified"
 
 
 def _tune_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]]) -> Job:

@@ -80,3 +80,17 @@ def test_pettingzoo_reward_is_the_configured_terms_of_the_events(reward):
         assert np.allclose([rewards[a] for a in env.possible_agents], expect, atol=1e-5)
         total_tasks += events[Event.TASKS_COMPLETED].sum()
     assert total_tasks == 12
+
+
+@pytest.mark.parametrize("overrides,name", [
+    ([], "hierarchical"),
+    (["reward.terms.collaboration.lam=20"], "hierarchical-modified"),
+    (["~reward.terms.task_completion"], "hierarchical-modified"),
+    (["reward=hierarchical_individual"], "hierarchical_individual"),
+])
+def test_a_run_with_changed_reward_terms_does_not_record_the_shipped_name(tmp_path, monkeypatch, overrides, name):
+    from arl.cli import _compose, build_job
+
+    monkeypatch.chdir(tmp_path)
+    job = build_job("train", _compose(["algo=iql", "env=site_small", "reward=hierarchical", *overrides]), job_num=None)
+    assert job.config.reward.name == name and job.output.name == f"iql-site_small-{name}-seed0"
