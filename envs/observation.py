@@ -1,4 +1,4 @@
-"""Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery, s_rival]`` and the
+"""Per-robot observations ``[s_local, s_task, s_global, s_class, s_delivery, s_rival, s_backlog]`` and the
 global ``state``, as numpy (``s_class``, the robot's class and each offered block's type, only with
 ``obs.use_classes``; ``s_delivery``, the material deliveries, only with ``obs.use_deliveries``;
 ``s_rival``, each offered task's foresighted contention, only with ``obs.use_rivals``; ``s_backlog``,
