@@ -318,7 +318,8 @@ def _resumed_benchmark(command: str, cfg: DictConfig, site: SiteConfig, algos: l
 
 
 def _train_settings(cfg: DictConfig) -> tuple[TrainConfig, dict[str, Any]]:
-    """The validated ``train`` section (with the run's ``seed``) and reward terms of a training job."""
+    """The validated ``train`` section (with the run's ``seed``) and reward terms of a training job;
+    marks ``reward.name`` of ``cfg`` as modified where the terms differ from the shipped reward's."""
     section = OmegaConf.to_container(cfg.train, resolve=True)
     if "seed" in section:
         raise UsageError("train.seed: not a train field; the run's seed is the top-level seed=N")

@@ -20,6 +20,7 @@ import numpy as np
 
 from arl.algos.base import DecisionContext
 from arl.envs.codes import STATUS_NAMES
+from arl.envs.config import ConfigError
 from arl.envs.core import EnvCore
 from arl.evaluation import episode_seeds, run_episode
 from arl.registry import make_policy
@@ -76,8 +77,11 @@ def main() -> None:
     args = parser.parse_args()
     if not 0 <= args.episode < args.episodes:
         parser.error(f"--episode: {args.episode} not in 0..{args.episodes - 1}")
-    t = trace(args.distribution, args.seed, args.episodes, args.scenario, args.episode, args.player, args.params_suite,
-              args.variants)
+    try:
+        t = trace(args.distribution, args.seed, args.episodes, args.scenario, args.episode, args.player, args.params_suite,
+                  args.variants)
+    except ConfigError as e:
+        parser.error(str(e))
     m = t.metrics
     print(f"{args.player} on scenario {args.scenario}, episode {args.episode}: finished {bool(m['success'])}, "
           f"{m['blocks_placed']} of {m['blocks_total']} blocks placed, ended at {m['time']:.1f} s")

@@ -9,7 +9,9 @@ scenarios with a stratified bootstrap 95% CI, and with ``--methods`` the paired 
 best classical one (``arl.suite.aggregate``). Each checkpoint plays with its own observation
 settings (from its meta). With ``--per-scenario PATH`` it also prints each scenario (structure,
 heavy carriers, supply) with every player's figure, and writes every episode's row to ``PATH``:
-where a learner loses to the classical methods, on which kinds of scenario.
+where a learner loses to the classical methods, on which kinds of scenario. With ``--variants
+4,5`` it draws from only those variants of the distribution (a validation set of one kind of
+scenario, such as heterogeneous fleets).
 
     python benchmarks/validate_checkpoints.py --distribution generalist_teams \\
         --checkpoints runs/a/checkpoints/best.pt runs/b/checkpoints/best.pt --methods greedy,lookahead

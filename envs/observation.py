@@ -354,13 +354,15 @@ class ObservationBuilder:
 
     def backlog_part(self, rows: np.ndarray, out: np.ndarray) -> None:
         """s_backlog of every robot of the sites at ``rows`` into ``out`` (R, n, 3), the same for
-        every robot of a site. Heavy blocks are those some robot cannot lift, lifters the up robots
-        that can lift the heaviest block, and a block is waiting while nobody has claimed it. Then:
-        the waiting heavy blocks per lifter over the waiting blocks per up robot (over
-        ``HEAVY_PRESSURE_CAP``, at most 1; 1 with heavy blocks waiting and no lifter up), so above
-        1 / cap the lifters are the bottleneck and a light block costs them; the open heavy blocks
-        per lifter (at most 1); the share of the structure that is waiting heavy blocks. All 0 on a
-        site whose every robot lifts every block."""
+        every robot of a site and read from the live state, like s_task's priority rank (not from
+        the stale broadcast of s_global). Heavy blocks are those some robot cannot lift, lifters
+        the up robots that can lift the heaviest block (the fleet's two classes: standard robots
+        and heavy carriers), and a block is waiting while nobody has claimed it. Then: the waiting
+        heavy blocks per lifter over the waiting blocks per up robot (over ``HEAVY_PRESSURE_CAP``,
+        at most 1; 1 with heavy blocks waiting and no lifter up), so above 1 / cap the lifters are
+        the bottleneck and a light block costs them; the open heavy blocks per lifter, at least
+        one (at most 1); the share of the structure that is waiting heavy blocks. All 0 on a site
+        whose every robot lifts every block."""
         st = self.store
         mass, payload, state = st.block_mass[rows], st.payload_limit[rows], st.block_state[rows]
         heavy = mass > payload.min(axis=1, keepdims=True)  # (R, B)

@@ -46,11 +46,12 @@ class ScenarioDistribution:
     team_sizes: frozenset[int]  # every n_robots a draw can have
 
     def restricted(self, variants: Sequence[int]) -> "ScenarioDistribution":
-        """The distribution with only the variants at ``variants`` (indices into its list): a
-        validation set of one kind of scenario, drawn the same way."""
+        """The distribution with only the variants at ``variants`` (distinct indices into its
+        list): a validation set of one kind of scenario, drawn the same way. ``team_sizes`` stays
+        the whole distribution's, so an env over it is sized as for the whole."""
         bad = [i for i in variants if not 0 <= i < len(self.variants)]
-        if bad or not variants:
-            raise ConfigError(f"variants: indices into the {len(self.variants)} variants of {self.name} "
+        if bad or not variants or len(set(variants)) < len(variants):
+            raise ConfigError(f"variants: distinct indices into the {len(self.variants)} variants of {self.name} "
                               f"(0..{len(self.variants) - 1}), got {list(variants)}")
         return replace(self, variants=tuple(self.variants[i] for i in variants))
 

@@ -138,17 +138,28 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
     assert "--per-scenario: folder" in capsys.readouterr().err
+    from arl.envs.scenarios import load_scenario_distribution
+
+    chosen = load_scenario_distribution("generalist").variants[4]
     heavy, _, _ = validate("generalist", [], ["greedy"], scenarios=2, episodes=1, seed=3, variants=[4])
-    assert all(s.fleet.n_heavy > 0 for s in heavy)
+    assert [(s.fleet.n_heavy, s.blocks.heavy_mass) for s in heavy] == [
+        (chosen["fleet"]["n_heavy"], chosen["blocks"]["heavy_mass"])] * 2
     monkeypatch.setattr(sys, "argv", [*sys.argv[:-2], "--variants", "99"])
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
-    assert "variants: indices into the" in capsys.readouterr().err
+    assert "variants: distinct indices into the" in capsys.readouterr().err
 
 
-def test_trace_episode_follows_the_heavy_carriers():
+def test_trace_episode_follows_the_heavy_carriers(monkeypatch, capsys):
     sys.path.insert(0, str(ROOT / "benchmarks"))
+    import trace_episode
     from trace_episode import trace
+
+    monkeypatch.setattr(sys, "argv", ["trace_episode.py", "--distribution", "generalist", "--scenario", "0",
+                                      "--episode", "0", "--player", "greedy", "--variants", "4,4"])
+    with pytest.raises(SystemExit):
+        trace_episode.main()
+    assert "variants: distinct indices into the" in capsys.readouterr().err
 
     t = trace("generalist", 10000, 4, 2, 0, "greedy")  # validation scenario 2 has two heavy carriers
     assert len(t.heavy) == 2 and t.metrics["blocks_placed"] > 0

@@ -173,9 +173,27 @@ def test_backlog_part_follows_its_definition():
     assert (seen[:, 1] > 0).any() and (np.diff(seen[:, 2]) < 0).any()
 
 
+def test_backlog_part_with_every_lifter_down_and_with_nothing_waiting():
+    core = EnvCore(load_scenario("site10x100", obs={"use_backlog": True}, fleet={"n_heavy": 2},
+                                 blocks={"n_types": 2, "heavy_mass": 12.0}))
+    core.reset(0)
+    st = core.site.state
+    lifters = np.flatnonzero(st.payload_limit >= st.block_mass.max())
+    heavy = st.block_mass > st.payload_limit.min()
+    assert len(lifters) == 2 and (st.block_state[heavy] == BlockState.LOCKED).all()
+    st.status[lifters] = Status.FAILED
+    part = core.obs.observe([0])[0, :, -len(BACKLOG_FEATURES):]
+    assert np.allclose(part, [1.0, 0.0, heavy.sum() / len(heavy)])
+    st.block_state[np.flatnonzero(heavy)[0]] = BlockState.OPEN
+    assert np.allclose(core.obs.observe([0])[0, :, -len(BACKLOG_FEATURES):], [1.0, 1.0, heavy.sum() / len(heavy)])
+    st.block_state[:] = BlockState.PLACED
+    assert (core.obs.observe([0])[0, :, -len(BACKLOG_FEATURES):] == 0).all()
+
+
 def test_backlog_part_is_zero_when_every_robot_lifts_every_block():
     core = EnvCore(load_scenario("site_small", obs={"use_backlog": True}, blocks={"n_types": 2}))
     tr = core.reset(0)
+    assert len(set(core.site.state.block_type.tolist())) == 2
     for _ in range(20):
         assert (tr.observation[:, -len(BACKLOG_FEATURES):] == 0).all()
         tr = core.step(tr.action_mask.argmax(1))

@@ -38,8 +38,8 @@ def test_a_restricted_distribution_draws_only_its_variants_and_refuses_bad_indic
     assert len(heavy) >= 2 and all(d.fleet.n_heavy > 0 for d in draws)
     assert {d.fleet.n_heavy for d in draws} == {dist.variants[i]["fleet"]["n_heavy"] for i in heavy}
     assert only.choose == dist.choose and only.team_sizes == dist.team_sizes
-    for bad in ([], [len(dist.variants)], [-1]):
-        with pytest.raises(ConfigError, match=f"variants: indices into the {len(dist.variants)} variants"):
+    for bad in ([], [len(dist.variants)], [-1], [heavy[0], heavy[0]]):
+        with pytest.raises(ConfigError, match=f"variants: distinct indices into the {len(dist.variants)} variants"):
             dist.restricted(bad)
 
 
