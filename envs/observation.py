@@ -240,8 +240,11 @@ class ObservationBuilder:
         self.delivery_size = 2 + self.k if o.use_deliveries else 0
         self.rival_size = 2 * self.k if o.use_rivals else 0
         self.backlog_size = len(BACKLOG_FEATURES) if o.use_backlog else 0
-        self.size = (self.local_size + self.task_size + self.global_size + self.class_size + self.delivery_size
-                     + self.rival_size + self.backlog_size)
+        # the parts in their order in an observation: observe() splits on it, slot_layout() indexes by it
+        part_sizes = (self.local_size, self.task_size, self.global_size, self.class_size, self.delivery_size,
+                      self.rival_size, self.backlog_size)
+        self.size = sum(part_sizes)
+        self.part_ends = np.cumsum(part_sizes)
         self.state_size = OWN_FEATURES * self.n + GLOBAL_HEAD + o.n_layer_bins
         self.column_xy = store.scenario.column_xy
         self.block_z = store.scenario.block_z
@@ -388,10 +391,7 @@ class ObservationBuilder:
         if not o.use_task:
             return np.zeros((0, 0), dtype=np.int64), np.arange(self.size)
         n_feat = len(TASK_SLOT_FEATURES)
-        task0 = self.local_size
-        class0 = task0 + self.task_size + self.global_size
-        delivery0 = class0 + self.class_size
-        rival0 = delivery0 + self.delivery_size
+        task0, _, class0, delivery0, rival0, _ = self.part_ends[:-1]
         columns = [task0 + np.arange(k)[:, None] * n_feat + np.arange(n_feat)]
         if o.use_classes:
             columns += [class0 + 2 + np.arange(k)[:, None], class0 + 2 + k + np.arange(k)[:, None]]
@@ -409,8 +409,7 @@ class ObservationBuilder:
         rows = np.asarray(rows, dtype=np.int64)
         o = self.cfg.obs
         out = np.empty((len(rows), self.n, self.size), dtype=np.float32)  # the parts write their float64 values into it
-        sizes = [self.local_size, self.task_size, self.global_size, self.class_size, self.delivery_size, self.rival_size]
-        local, task, glob, classes, deliveries, rivals, backlog = np.split(out, np.cumsum(sizes), axis=-1)
+        local, task, glob, classes, deliveries, rivals, backlog = np.split(out, self.part_ends[:-1], axis=-1)
         if o.use_local:
             sigma = self.cfg.faults.sensor_noise
             noise = None
