@@ -18,10 +18,10 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from .codes import DOWN, N_STATUS, BlockState, Status
+from .codes import DOWN, N_STATUS, BlockState
 from .config import ConfigError
-from .jit import length, njit
-from .layout import _path_lengths
+from . import foresight
+from .jit import njit
 from .store import GLOBAL_HEAD, SiteStore, global_vectors
 
 ETA_SCALE = 60.0  # seconds that map to 1.0 in time-like features
@@ -30,9 +30,6 @@ OWN_FEATURES = 2 + 2 + 1 + 1 + N_STATUS  # position, velocity, battery, carrying
 _OPEN, _LOCKED = int(BlockState.OPEN), int(BlockState.LOCKED)
 BACKLOG_FEATURES = ("heavy_pressure", "heavy_open_per_lifter", "heavy_left")
 HEAVY_PRESSURE_CAP = 4.0  # heavy_pressure saturates at this many times a robot's fair share
-_TO_DEPOT, _QUEUE_DEPOT, _PICKING = int(Status.TO_DEPOT), int(Status.QUEUE_DEPOT), int(Status.PICKING)
-_TO_SITE, _PLACING, _CHARGING, _WAITING = int(Status.TO_SITE), int(Status.PLACING), int(Status.CHARGING), int(Status.WAITING)
-_TO_CHARGER, _QUEUE_CHARGER = int(Status.TO_CHARGER), int(Status.QUEUE_CHARGER)
 
 
 @njit
@@ -105,42 +102,6 @@ def _local_features(pos, true_pos, vel, battery, carry, status, top, column_xy, 
 
 
 @njit
-def _timer(timer_end: float, now: float) -> float:
-    """Seconds left on a robot's timer (0 when it has none)."""
-    return timer_end - now if np.isfinite(timer_end) else 0.0
-
-
-@njit
-def _remaining(status, timer, pos, task, depot, pose, charger, depots, poses, chargers, depot_pose_dist, block_z, v,
-               pick_time, place_time, lift_time) -> float:
-    """Estimated seconds until a robot's current task or errand ends (0 when it has none)."""
-    place = place_time + block_z[max(task, 0)] * lift_time
-    d, p, c = max(depot, 0), max(pose, 0), max(charger, 0)
-    if status == _TO_DEPOT or status == _QUEUE_DEPOT or status == _PICKING:
-        go = length(depots[d, 0] - pos[0], depots[d, 1] - pos[1]) / v if status == _TO_DEPOT else 0.0
-        pick = timer if status == _PICKING else pick_time
-        return go + pick + depot_pose_dist[d, p] / v + place
-    if status == _TO_SITE:
-        return length(poses[p, 0] - pos[0], poses[p, 1] - pos[1]) / v + place
-    if status == _PLACING or status == _CHARGING or status == _WAITING:
-        return timer
-    if status == _TO_CHARGER or status == _QUEUE_CHARGER:
-        return length(chargers[c, 0] - pos[0], chargers[c, 1] - pos[1]) / v
-    return 0.0
-
-
-@njit
-def _remaining_all(status, timer_end, clock, pos, task, depot, pose, charger, depots, poses, chargers, depot_pose_dist,
-                   block_z, v, pick_time, place_time, lift_time, out):
-    """:func:`_remaining` of every robot of every site into ``out`` (R, n)."""
-    for b in range(status.shape[0]):
-        for r in range(status.shape[1]):
-            out[b, r] = _remaining(status[b, r], _timer(timer_end[b, r], clock[b]), pos[b, r], task[b, r], depot[b, r],
-                                   pose[b, r], charger[b, r], depots, poses, chargers, depot_pose_dist, block_z, v[b, r],
-                                   pick_time, place_time, lift_time)
-
-
-@njit
 def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_contention, block_state, task, remaining,
                    depots, block_xy, block_z, half, n_layer_bins, out):
     """s_task of every robot of every site into ``out`` (R, n, 9 K + 2): per candidate slot the
@@ -176,39 +137,6 @@ def _task_features(pos, offers, offer_depot, offer_eta, offer_valid, offer_conte
                 s[8] = (1.0 if offer_valid[b, r, j] else 0.0) * keep
             o[k * n_feat] = remaining[b, r] / ETA_SCALE
             o[k * n_feat + 1] = 1.0 if task[b, r] >= 0 else 0.0
-
-
-@njit
-def _rival_features(pos, offers, offer_depot, status, ready, ends, depots, block_mass, payload_limit, v, hx, hy, out):
-    """s_rival of every robot of every site into ``out`` (R, n, 2 K): per candidate slot, how many
-    seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the soonest other robot
-    that is up and can lift the block could reach the slot's depot, counting the rest of its errand
-    (``ready`` (R, n), s_task's remaining-time estimate, :func:`_remaining`: no queues, and for a
-    robot on its way to a charger not the charge itself) and setting out from where the errand
-    ends (``ends`` (R, n, 2)), then the share of the other robots that could be there first. An
-    empty slot, and a slot no other robot could take, read 0 and 0."""
-    n_sites, n, k = offers.shape
-    for b in range(n_sites):
-        out[b] = 0.0
-        own_dist = _path_lengths(pos[b], depots, hx, hy)
-        rival_dist = _path_lengths(ends[b], depots, hx, hy)
-        for r in range(n):
-            for j in range(k):
-                t = offers[b, r, j]
-                if t < 0:
-                    continue
-                d = offer_depot[b, r, j]
-                own = own_dist[r, d] / v[b, r]
-                soonest, first = np.inf, 0
-                for q in range(n):
-                    if q == r or DOWN[status[b, q]] or block_mass[b, t] > payload_limit[b, q]:
-                        continue
-                    arrive = ready[b, q] + rival_dist[q, d] / v[b, q]
-                    soonest = min(soonest, arrive)
-                    first += arrive < own
-                if soonest < np.inf:
-                    out[b, r, 2 * j] = min(1.0, max(-1.0, (own - soonest) / ETA_SCALE))
-                out[b, r, 2 * j + 1] = first / max(1, n - 1)
 
 
 class NoiseSource(Protocol):
@@ -280,16 +208,8 @@ class ObservationBuilder:
 
     def remaining(self, rows: np.ndarray) -> np.ndarray:
         """(R, n) estimated seconds until each robot's current task, errand or wait ends (0 without
-        any; :func:`_remaining`), which s_task shows and s_rival counts."""
-        st, cfg = self.store, self.cfg
-        lay = st.scenario.layout
-        out = np.empty(st.status[rows].shape)
-        _remaining_all(
-            st.status[rows], st.timer_end[rows], st.clock[rows], st.pos[rows], st.task[rows], st.depot[rows],
-            st.pose[rows], st.charger[rows], lay.depots, lay.poses, lay.chargers, lay.depot_pose_dist, self.block_z,
-            st.max_speed[rows], cfg.task.pick_time, cfg.task.place_time, cfg.task.lift_time_per_layer, out,
-        )
-        return out
+        any; :func:`~arl.envs.foresight.remaining`), which s_task shows and s_rival counts."""
+        return foresight.remaining(self.store, rows)
 
     def task(self, rows: np.ndarray, remaining: np.ndarray, out: np.ndarray) -> None:
         """s_task of every robot of the sites at ``rows`` into ``out`` (R, n, task_size): the K
@@ -344,16 +264,16 @@ class ObservationBuilder:
 
     def rivals_part(self, rows: np.ndarray, remaining: np.ndarray, out: np.ndarray) -> None:
         """s_rival of every robot of the sites at ``rows`` into ``out`` (R, n, 2 K): per candidate
-        slot, the lead of the soonest other robot to its depot and the share of robots with a lead,
-        from when (``remaining``, :meth:`remaining`) and where their errands end (what robots that
-        share their plans know; see :func:`_rival_features`). Unlike the slot's contention it sees
-        that a near robot busy for a minute is no rival."""
-        st = self.store
-        lay = st.scenario.layout
-        pos, status = st.pos[rows], st.status[rows]
-        ends = lay.errand_ends(status, st.pose[rows], st.charger[rows], pos)
-        _rival_features(pos, st.offers[rows], st.offer_depot[rows], status, remaining, ends, lay.depots,
-                        st.block_mass[rows], st.payload_limit[rows], st.max_speed[rows], *lay.keepout, out)
+        slot, how many seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the
+        soonest other robot that is up and can lift the block could reach the slot's depot, from
+        when (``remaining``, :meth:`remaining`) and where its errand ends, then the share of the
+        other robots that could be there first (what robots that share their plans know;
+        :func:`~arl.envs.foresight.rival_leads`). An empty slot, and a slot no other robot could
+        take, read 0 and 0. Unlike the slot's contention it sees that a near robot busy for a
+        minute is no rival."""
+        lead, first = foresight.rival_leads(self.store, rows, remaining)
+        out[..., 0::2] = np.where(np.isfinite(lead), np.clip(lead / ETA_SCALE, -1.0, 1.0), 0.0)
+        out[..., 1::2] = first / max(1, self.n - 1)
 
     def backlog_part(self, rows: np.ndarray, out: np.ndarray) -> None:
         """s_backlog of every robot of the sites at ``rows`` into ``out`` (R, n, 3), the same for

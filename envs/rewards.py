@@ -2,10 +2,12 @@
 
 ``R = tau + t + c``: task completion ``+tau`` per own completed task, time efficiency ``-k`` per
 elapsed simulated second, collaboration ``+lam x progress`` (team or individual credit), plus our
-optional energy penalty ``-mu`` per joule. A reward is a list of :class:`Term` built from one
-config mapping ``{term name: {its parameters}}`` (the ``terms:`` of ``configs/reward/*.yaml``) by
-:func:`reward_terms`; the TorchRL transforms (``arl.transforms``) and the PettingZoo env both
-compute their reward from these same terms, so a reward setting means the same thing everywhere.
+optional energy penalty ``-mu`` per joule and our marginal completion (``+tau`` per own completed
+task, scaled by how much sooner the robot could start it than any other robot able to). A reward
+is a list of :class:`Term` built from one config mapping ``{term name: {its parameters}}`` (the
+``terms:`` of ``configs/reward/*.yaml``) by :func:`reward_terms`; the TorchRL transforms
+(``arl.transforms``) and the PettingZoo env both compute their reward from these same terms, so a
+reward setting means the same thing everywhere.
 The simulator itself computes no reward. Terms use only arithmetic, so they work on numpy arrays
 and torch tensors alike.
 """
@@ -42,6 +44,14 @@ def task_completion(tau: float = 1.0) -> Term:
     return Term("task_completion", Event.TASKS_COMPLETED, float(tau))
 
 
+def marginal_completion(tau: float = 1.0) -> Term:
+    """+tau x the robot's lead for each task it completed in the step: how much sooner than any
+    other robot able to lift the block it could reach the depot when it claimed the task, over
+    ``foresight.LEAD_HORIZON`` and within [0, 1] (1 when no other robot could take it). A cheap
+    marginal contribution: a task another robot would have started as soon pays nothing."""
+    return Term("marginal_completion", Event.MARGINAL, float(tau))
+
+
 def time_efficiency(k: float = 0.01) -> Term:
     """-k per simulated second that the step took."""
     return Term("time_efficiency", Event.ELAPSED, -float(k))
@@ -62,6 +72,7 @@ def energy_penalty(mu: float = 1e-4) -> Term:
 
 TERMS: dict[str, Callable[..., Term]] = {
     "task_completion": task_completion,
+    "marginal_completion": marginal_completion,
     "time_efficiency": time_efficiency,
     "collaboration": collaboration,
     "energy": energy_penalty,

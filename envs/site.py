@@ -26,6 +26,7 @@ from .bodies import RobotBodies
 from .codes import DOWN, EVENT_NAMES, IDLING, MOVING, N_STATUS, STATUS_NAMES, WORKING, ActionLayout, BlockState, Event, Status
 from .config import ConfigError, SiteConfig
 from .faults import FaultSchedule, draw_schedule
+from .foresight import LEAD_HORIZON, remaining, rival_leads
 from .jit import length
 from .kernels import EPS as _EPS
 from .layout import SiteLayout
@@ -67,13 +68,15 @@ def step_sites(
     energy0, placed0, clock0 = store.energy[rows].sum(axis=2), store.placed[rows], store.clock[rows]
     for b, c in zip(rows.tolist(), counters):
         sites[b].events = dict(zip(EVENT_NAMES, c))
+    tasked = deciding & ((actions < act.k) | (actions == act.recharge))
+    busy = tasked.any(axis=1).nonzero()[0]
+    lead = -rival_leads(store, rows[busy], remaining(store, rows[busy]))[0]  # each robot's own lead, before the waits
     waiting = deciding & (actions == act.wait)  # waits touch nothing a claim or recharge reads
     wb, wr = waiting.nonzero()
     store.status[rows[wb], wr] = Status.WAITING
     store.timer_end[rows[wb], wr] = store.clock[rows[wb]] + store.scenario.cfg.task.wait_time
-    tasked = deciding & ((actions < act.k) | (actions == act.recharge))
-    for i in tasked.any(axis=1).nonzero()[0].tolist():
-        sites[int(rows[i])].apply_actions(actions[i], tasked[i].nonzero()[0].tolist())
+    for i, own_lead in zip(busy.tolist(), lead):
+        sites[int(rows[i])].apply_actions(actions[i], tasked[i].nonzero()[0].tolist(), own_lead)
     advance(store, sites, rows[~(store.status[rows] == Status.IDLE).any(axis=1)])
     column = EVENT_NAMES.index
     counters[:, column(Event.ELAPSED)] = (store.clock[rows] - clock0)[:, None]
@@ -235,12 +238,14 @@ class Site:
         counters = step_sites(self.store, {self.row: self}, [self.row], np.asarray(actions)[None])[0]
         return dict(zip(EVENT_NAMES, counters))
 
-    def apply_actions(self, actions: np.ndarray, robots: list[int]) -> None:
+    def apply_actions(self, actions: np.ndarray, robots: list[int], lead: np.ndarray) -> None:
         """The claims and recharges among ``actions`` (already legal) of the deciding ``robots``,
         in robot order (:func:`step_sites` applies the waits). A task claimed twice goes to the
         first claimant by ``decision.tie_break`` whose depot still has a free block (an earlier
         claim of the epoch may have taken the last one); the others lose the claim (a conflict)
-        and decide again."""
+        and decide again. ``lead`` (n, K) is each robot's lead per offer slot over its rivals, as
+        the robots saw the site when they decided (:func:`~arl.envs.foresight.rival_leads`); a
+        winner keeps the lead of its slot (``claim_lead``)."""
         claims: dict[int, list[int]] = {}
         for r in robots:
             a = int(actions[r])
@@ -259,11 +264,12 @@ class Site:
                     self.events[Event.CONFLICTS][r] += 1
                     self.state.conflicts[...] += 1
             if winner >= 0:
-                self._claim(winner, task, depot[winner])
+                self._claim(winner, task, depot[winner], lead[winner, actions[winner]])
 
-    def _claim(self, r: int, task: int, depot: int) -> None:
+    def _claim(self, r: int, task: int, depot: int, lead: float) -> None:
         lay = self.layout
         self.state.claims[...] += 1
+        self.state.claim_lead[r] = lead
         self.state.block_state[task] = BlockState.CLAIMED
         self.state.block_owner[task] = r
         self.state.task[r] = task
@@ -430,6 +436,7 @@ class Site:
             self._add_block_shape(t)
         self.events[Event.TASKS_COMPLETED][r] += 1
         self.events[Event.PROGRESS][r] += 1.0 / self.n_blocks
+        self.events[Event.MARGINAL][r] += min(1.0, max(0.0, st.claim_lead[r] / LEAD_HORIZON))
         self.state.pose_users[self.state.pose[r]] -= 1
         self._unload(r)
         self.state.status[r] = Status.IDLE
@@ -451,6 +458,7 @@ class Site:
 
     def _unload(self, r: int) -> None:
         self.state.task[r] = -1
+        self.state.claim_lead[r] = 0.0
         self.state.pose[r] = -1
         self.state.carry[r] = False
         self.state.mass[r] = self.state.empty_mass[r]

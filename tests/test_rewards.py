@@ -8,6 +8,7 @@ from arl.envs.config import ConfigError
 from arl.envs.rewards import (
     collaboration,
     energy_penalty,
+    marginal_completion,
     reward_config,
     reward_terms,
     task_completion,
@@ -22,6 +23,7 @@ EVENTS = {
     Event.PROGRESS: np.array([0.1, 0.0]),
     Event.TEAM_PROGRESS: np.array([0.1, 0.1]),
     Event.ENERGY: np.array([300.0, 100.0]),
+    Event.MARGINAL: np.array([0.25, 0.0]),
 }
 
 
@@ -31,6 +33,7 @@ def test_terms_by_hand():
     assert np.allclose(collaboration(10.0)(EVENTS), [1.0, 1.0])
     assert np.allclose(collaboration(10.0, credit="individual")(EVENTS), [1.0, 0.0])
     assert np.allclose(energy_penalty(0.001)(EVENTS), [-0.3, -0.1])
+    assert np.allclose(marginal_completion(2.0)(EVENTS), [0.5, 0.0])
 
 
 def test_total_works_on_numpy_and_torch_and_credit():
@@ -66,7 +69,7 @@ def test_unknown_reward_name():
         reward_config("luck")
 
 
-@pytest.mark.parametrize("reward", ["hierarchical", "energy_aware", {"energy": {"mu": 1.0}}])
+@pytest.mark.parametrize("reward", ["hierarchical", "energy_aware", "marginal_half", {"energy": {"mu": 1.0}}])
 def test_pettingzoo_reward_is_the_configured_terms_of_the_events(reward):
     env = ConstructionEnv("site_small", reward=reward)
     terms = reward_terms(reward_config(reward))

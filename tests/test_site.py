@@ -1,12 +1,14 @@
 import numpy as np
 import pytest
 
+from arl.envs.codes import Event
 from arl.envs.config import load_scenario
+from arl.envs.foresight import LEAD_HORIZON, remaining, rival_leads
 from arl.envs.masks import refresh_masks
 from arl.envs.site import BlockState, Site, Status
 from arl.envs.state import STATE_FIELDS
 
-from conftest import run_random
+from conftest import random_legal, run_random
 
 
 def test_random_episode_completes_with_consistent_accounting(small_site):
@@ -212,3 +214,30 @@ def test_site_arrays_stay_views_of_the_shared_store():
         for f in STATE_FIELDS:
             view, shared = getattr(site.state, f.name), getattr(store, f.name)
             assert np.shares_memory(view, shared) and np.array_equal(view, shared[b]), f.name
+
+
+def test_marginal_event_pays_the_lead_a_robot_held_when_it_claimed_the_task():
+    site = Site(load_scenario("site10x100", fleet={"n_heavy": 2}, blocks={"n_types": 2, "heavy_mass": 12.0},
+                              faults={"downtime_fraction": 0.2}))
+    site.reset(4)
+    st, rows, k = site.state, np.array([site.row]), site.k
+    rng = np.random.default_rng(0)
+    held, pays = {}, []
+    for _ in range(600):
+        actions = random_legal(st.mask, rng)
+        lead = -rival_leads(site.store, rows, remaining(site.store, rows))[0][0]  # as the robots see it
+        offers = st.offers.copy()
+        events = site.step(actions)
+        for r in np.flatnonzero(actions < k):
+            t = offers[r, actions[r]]
+            if st.block_owner[t] == r:  # won the claim (the block was open before the step)
+                held[r] = min(1.0, max(0.0, lead[r, actions[r]] / LEAD_HORIZON))
+                assert st.task[r] != t or st.claim_lead[r] == lead[r, actions[r]]
+        for r in np.flatnonzero(events[Event.TASKS_COMPLETED]):
+            assert events[Event.MARGINAL][r] == pytest.approx(held.pop(r))
+            pays.append(events[Event.MARGINAL][r])
+        assert np.all(events[Event.MARGINAL][events[Event.TASKS_COMPLETED] == 0] == 0)
+        if site.terminated or site.truncated:
+            break
+    pays = np.array(pays)
+    assert len(pays) > 50 and (pays == 0).any() and (pays == 1).any() and ((pays > 0) & (pays < 1)).any()
