@@ -60,19 +60,25 @@ def _remaining_all(status, timer_end, clock, pos, task, depot, pose, charger, de
 
 
 @njit
-def _rival_leads(pos, offers, offer_depot, status, ready, ends, depots, block_mass, payload_limit, v, hx, hy, lead, first):
+def _rival_leads(pos, offers, offer_depot, status, ready, ends, depots, block_mass, payload_limit, v, hx, hy, wanted,
+                 lead, first):
     """Per robot and candidate slot of every site, into ``lead`` and ``first`` (R, n, K): how many
     seconds sooner than this robot the soonest other robot that is up and can lift the block could
     reach the slot's depot, counting the rest of its errand (``ready`` (R, n)) and setting out from
     where the errand ends (``ends`` (R, n, 2)), and how many other robots could be there first. An
-    empty slot, and a slot no other robot could take, read -inf and 0."""
+    empty slot, a slot no other robot could take, and every slot of a robot not ``wanted`` (R, n)
+    read -inf and 0."""
     n_sites, n, k = offers.shape
     for b in range(n_sites):
         lead[b] = -np.inf
         first[b] = 0
+        if not wanted[b].any():
+            continue
         own_dist = _path_lengths(pos[b], depots, hx, hy)
         rival_dist = _path_lengths(ends[b], depots, hx, hy)
         for r in range(n):
+            if not wanted[b, r]:
+                continue
             for j in range(k):
                 t = offers[b, r, j]
                 if t < 0:
@@ -103,17 +109,20 @@ def remaining(store: SiteStore, rows: np.ndarray) -> np.ndarray:
     return out
 
 
-def rival_leads(store: SiteStore, rows: np.ndarray, ready: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def rival_leads(store: SiteStore, rows: np.ndarray, ready: np.ndarray,
+                wanted: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Per robot and candidate slot of the sites at ``rows`` (R, n, K): the seconds by which the
     soonest rival (another robot that is up and can lift the slot's block) could reach the slot's
     depot before this robot, from when (``ready``, :func:`remaining`) and where its errand ends
-    (-inf when there is no rival or no offer), and how many rivals could be there first."""
+    (-inf when there is no rival or no offer), and how many rivals could be there first. Only for
+    the robots ``wanted`` (R, n; all when None): the others read -inf and 0."""
     lay = store.scenario.layout
     pos, status = store.pos[rows], store.status[rows]
     ends = lay.errand_ends(status, store.pose[rows], store.charger[rows], pos)
     offers = store.offers[rows]
     lead = np.empty(offers.shape)
     first = np.empty(offers.shape, dtype=np.int64)
+    wanted = np.ones(status.shape, dtype=bool) if wanted is None else wanted
     _rival_leads(pos, offers, store.offer_depot[rows], status, ready, ends, lay.depots, store.block_mass[rows],
-                 store.payload_limit[rows], store.max_speed[rows], *lay.keepout, lead, first)
+                 store.payload_limit[rows], store.max_speed[rows], *lay.keepout, wanted, lead, first)
     return lead, first

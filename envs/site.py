@@ -70,7 +70,8 @@ def step_sites(
         sites[b].events = dict(zip(EVENT_NAMES, c))
     tasked = deciding & ((actions < act.k) | (actions == act.recharge))
     busy = tasked.any(axis=1).nonzero()[0]
-    lead = -rival_leads(store, rows[busy], remaining(store, rows[busy]))[0]  # each robot's own lead, before the waits
+    claiming = tasked[busy] & (actions[busy] < act.k)
+    lead = -rival_leads(store, rows[busy], remaining(store, rows[busy]), claiming)[0]  # own leads, before the waits
     waiting = deciding & (actions == act.wait)  # waits touch nothing a claim or recharge reads
     wb, wr = waiting.nonzero()
     store.status[rows[wb], wr] = Status.WAITING
