@@ -3,7 +3,8 @@
 ``R = tau + t + c``: task completion ``+tau`` per own completed task, time efficiency ``-k`` per
 elapsed simulated second, collaboration ``+lam x progress`` (team or individual credit), plus our
 optional energy penalty ``-mu`` per joule and our marginal completion (``+tau`` per own completed
-task, scaled by how much sooner the robot could start it than any other robot able to). A reward
+task, scaled by how much sooner the robot could reach its depot than any other robot able to
+take it). A reward
 is a list of :class:`Term` built from one config mapping ``{term name: {its parameters}}`` (the
 ``terms:`` of ``configs/reward/*.yaml``) by :func:`reward_terms`; the TorchRL transforms
 (``arl.transforms``) and the PettingZoo env both compute their reward from these same terms, so a

@@ -79,7 +79,7 @@ class SiteState:
     charger: Int = _spec((R,), "charger", "charger it drives to, queues at or charges at; -1 none", fill=-1)
     pose: Int = _spec((R,), "pose", "placing pose reserved for its task; -1 none", fill=-1)
     claim_lead: Float = _spec((R,), "s", "when it claimed its task: how much sooner it could reach the depot than any other up "
-                              "robot able to lift the block (foresight.rival_leads; inf when none could; 0 without a task)")
+                              "robot able to lift the block (minus foresight.rival_leads; +inf when none could; 0 without a task)")
     timer_end: Float = _spec((R,), "s", "when its timed phase (pick, place, charge, wait) ends; inf none", fill=math.inf)
     battery: Float = _spec((R,), "J", "energy left in the battery")
     mass: Float = _spec((R,), "kg", "current mass, a carried block included")

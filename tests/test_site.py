@@ -237,7 +237,20 @@ def test_marginal_event_pays_the_lead_a_robot_held_when_it_claimed_the_task():
             assert events[Event.MARGINAL][r] == pytest.approx(held.pop(r))
             pays.append(events[Event.MARGINAL][r])
         assert np.all(events[Event.MARGINAL][events[Event.TASKS_COMPLETED] == 0] == 0)
+        assert np.all(st.claim_lead[st.task < 0] == 0)
         if site.terminated or site.truncated:
             break
     pays = np.array(pays)
     assert len(pays) > 50 and (pays == 0).any() and (pays == 1).any() and ((pays > 0) & (pays < 1)).any()
+
+
+def test_a_lone_robot_earns_the_full_marginal_event_for_every_block():
+    site = Site(load_scenario("site_small", n_robots=1))
+    totals = {Event.TASKS_COMPLETED: 0.0, Event.MARGINAL: 0.0}
+
+    def add(s):
+        for name in totals:
+            totals[name] += s.events[name].sum()
+
+    run_random(site, seed=2, check=add)
+    assert totals[Event.TASKS_COMPLETED] > 0 and totals[Event.MARGINAL] == totals[Event.TASKS_COMPLETED]
