@@ -89,7 +89,9 @@ class Event:
     TEAM_PROGRESS = "team_progress"  # share of the structure the team completed in the step
     ENERGY = "energy"  # joules the robot used in the step
     CONFLICTS = "conflicts"  # times the robot lost a task it accepted to another robot
-    MARGINAL = "marginal"  # sum over the tasks the robot completed in the step: its lead at the claim over foresight.LEAD_HORIZON, in [0, 1]
+    # summed over the tasks the robot completed in the step: its lead at the claim over
+    # foresight.LEAD_HORIZON, within [0, 1]
+    MARGINAL = "marginal"
 
 
 EVENT_NAMES = (Event.TASKS_COMPLETED, Event.ELAPSED, Event.PROGRESS, Event.TEAM_PROGRESS, Event.ENERGY, Event.CONFLICTS,

@@ -17,7 +17,9 @@ from .jit import length, njit
 from .layout import _path_lengths
 from .store import SiteStore
 
-LEAD_HORIZON = 10.0  # a claim's lead of this many seconds (about a pick, a place and a short drive) or more earns the full marginal-completion event
+# a claim's lead of this many seconds (about a pick, a place and a short drive) or more earns the
+# full marginal-completion event
+LEAD_HORIZON = 10.0
 _TO_DEPOT, _QUEUE_DEPOT, _PICKING = int(Status.TO_DEPOT), int(Status.QUEUE_DEPOT), int(Status.PICKING)
 _TO_SITE, _PLACING, _CHARGING, _WAITING = int(Status.TO_SITE), int(Status.PLACING), int(Status.CHARGING), int(Status.WAITING)
 _TO_CHARGER, _QUEUE_CHARGER = int(Status.TO_CHARGER), int(Status.QUEUE_CHARGER)
