@@ -3,6 +3,7 @@ import pytest
 
 from arl.envs.codes import Event
 from arl.envs.config import load_scenario
+from arl.envs.core import BatchCore
 from arl.envs.foresight import LEAD_HORIZON, remaining, rival_leads
 from arl.envs.masks import refresh_masks
 from arl.envs.site import BlockState, Site, Status
@@ -217,31 +218,33 @@ def test_site_arrays_stay_views_of_the_shared_store():
 
 
 def test_marginal_event_pays_the_lead_a_robot_held_when_it_claimed_the_task():
-    site = Site(load_scenario("site10x100", fleet={"n_heavy": 2}, blocks={"n_types": 2, "heavy_mass": 12.0},
-                              faults={"downtime_fraction": 0.2}))
-    site.reset(4)
-    st, rows, k = site.state, np.array([site.row]), site.k
+    core = BatchCore(load_scenario("site10x100", fleet={"n_heavy": 2}, blocks={"n_types": 2, "heavy_mass": 12.0},
+                                   faults={"downtime_fraction": 0.2}), n_sites=3)
+    rows = np.arange(3)
+    tr = core.reset(rows, [4, 5, 6])
+    st, k = core.store, core.sites[0].k
     rng = np.random.default_rng(0)
     held, pays = {}, []
-    for _ in range(600):
-        actions = random_legal(st.mask, rng)
-        lead = -rival_leads(site.store, rows, remaining(site.store, rows))[0][0]  # as the robots see it
+    for _ in range(400):
+        actions = np.stack([random_legal(m, rng) for m in tr.action_mask])
+        lead = -rival_leads(st, rows, remaining(st, rows))[0]  # as the robots see their sites
         offers = st.offers.copy()
-        events = site.step(actions)
-        for r in np.flatnonzero(actions < k):
-            t = offers[r, actions[r]]
-            if st.block_owner[t] == r:  # won the claim (the block was open before the step)
-                held[r] = min(1.0, max(0.0, lead[r, actions[r]] / LEAD_HORIZON))
-                assert st.task[r] != t or st.claim_lead[r] == lead[r, actions[r]]
-        for r in np.flatnonzero(events[Event.TASKS_COMPLETED]):
-            assert events[Event.MARGINAL][r] == pytest.approx(held.pop(r))
-            pays.append(events[Event.MARGINAL][r])
-        assert np.all(events[Event.MARGINAL][events[Event.TASKS_COMPLETED] == 0] == 0)
+        tr = core.step(rows, actions)
+        for b, r in zip(*np.nonzero(actions < k)):
+            t = offers[b, r, actions[b, r]]
+            if st.block_owner[b, t] == r:  # won the claim (the block was open before the step)
+                held[b, r] = min(1.0, max(0.0, lead[b, r, actions[b, r]] / LEAD_HORIZON))
+                assert st.task[b, r] != t or st.claim_lead[b, r] == lead[b, r, actions[b, r]]
+        done = tr.events[Event.TASKS_COMPLETED]
+        for b, r in zip(*np.nonzero(done)):
+            assert tr.events[Event.MARGINAL][b, r] == pytest.approx(held.pop((b, r)))
+            pays.append(tr.events[Event.MARGINAL][b, r])
+        assert np.all(tr.events[Event.MARGINAL][done == 0] == 0)
         assert np.all(st.claim_lead[st.task < 0] == 0)
-        if site.terminated or site.truncated:
+        if (tr.terminated | tr.truncated).any():
             break
     pays = np.array(pays)
-    assert len(pays) > 50 and (pays == 0).any() and (pays == 1).any() and ((pays > 0) & (pays < 1)).any()
+    assert len(pays) > 100 and (pays == 0).any() and (pays == 1).any() and ((pays > 0) & (pays < 1)).any()
 
 
 def test_a_lone_robot_earns_the_full_marginal_event_for_every_block():
