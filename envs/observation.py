@@ -206,14 +206,9 @@ class ObservationBuilder:
                         self.column_xy, lay.depots, lay.chargers, st.depot_load[rows], st.charger_load[rows], self.half,
                         st.max_speed[rows], st.battery_capacity[rows], self.height_scale, self.m_rob, self.m_blk, out)
 
-    def remaining(self, rows: np.ndarray) -> np.ndarray:
-        """(R, n) estimated seconds until each robot's current task, errand or wait ends (0 without
-        any; :func:`~arl.envs.foresight.remaining`), which s_task shows and s_rival counts."""
-        return foresight.remaining(self.store, rows)
-
     def task(self, rows: np.ndarray, remaining: np.ndarray, out: np.ndarray) -> None:
         """s_task of every robot of the sites at ``rows`` into ``out`` (R, n, task_size): the K
-        candidate slots, then the current task's ``remaining`` estimate (:meth:`remaining`) and
+        candidate slots, then the current task's ``remaining`` estimate (:func:`~arl.envs.foresight.remaining`) and
         whether there is one."""
         st = self.store
         lay = st.scenario.layout
@@ -266,7 +261,7 @@ class ObservationBuilder:
         """s_rival of every robot of the sites at ``rows`` into ``out`` (R, n, 2 K): per candidate
         slot, how many seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the
         soonest other robot that is up and can lift the block could reach the slot's depot, from
-        when (``remaining``, :meth:`remaining`) and where its errand ends, then the share of the
+        when (``remaining``, :func:`~arl.envs.foresight.remaining`) and where its errand ends, then the share of the
         other robots that could be there first (what robots that share their plans know;
         :func:`~arl.envs.foresight.rival_leads`). An empty slot, and a slot no other robot could
         take, read 0 and 0. Unlike the slot's contention it sees that a near robot busy for a
@@ -336,7 +331,7 @@ class ObservationBuilder:
             if sigma > 0:
                 noise = np.stack([self.sites[b].rng_noise.normal(0.0, sigma, size=(self.n, 4)) for b in rows])
             self.local(rows, noise, local)
-        remaining = self.remaining(rows) if o.use_task or o.use_rivals else None
+        remaining = foresight.remaining(self.store, rows) if o.use_task or o.use_rivals else None
         if o.use_task:
             self.task(rows, remaining, task)
         if o.use_global:
