@@ -77,20 +77,31 @@ def read_benchmark_folder(folder: Path) -> dict[str, dict[str, dict[str, np.ndar
     return out
 
 
+def learned_label(key: str) -> tuple[str, str]:
+    """``(label, method)`` of a key of ``gather``'s ``learned``: ``LABEL=METHOD`` reads ``METHOD``
+    from the folders and shows it as ``LABEL`` (two variants of one algorithm side by side), a
+    plain ``METHOD`` is its own label."""
+    label, _, method = key.rpartition("=")
+    return (label or method), method
+
+
 def gather(learned: Mapping[str, Sequence[Path]]) -> list[Runs]:
-    """Every method's runs: each learned method from its folders (one per training seed), then the
-    classical and other fixed methods from the first folder that has them."""
-    folders = {m: [read_benchmark_folder(Path(f)) for f in fs] for m, fs in learned.items()}
+    """Every method's runs: each learned method from its folders (one per training seed; keys as in
+    :func:`learned_label`), then the classical and other fixed methods from the first folder that
+    has them."""
+    folders = {key: [read_benchmark_folder(Path(f)) for f in fs] for key, fs in learned.items()}
     out = []
-    for method, data in folders.items():
-        missing = [str(f) for f, d in zip(learned[method], data) if method not in d]
+    for key, data in folders.items():
+        label, method = learned_label(key)
+        missing = [str(f) for f, d in zip(learned[key], data) if method not in d]
         if missing:
             raise ValueError(f"{method}: not in the suite results of {', '.join(missing)}")
-        out.append(Runs(method, True, tuple(d[method] for d in data)))
+        out.append(Runs(label, True, tuple(d[method] for d in data)))
+    played = {learned_label(key)[1] for key in learned}
     fixed: dict[str, Runs] = {}
     for data in (d for ds in folders.values() for d in ds):
         for method, values in data.items():
-            if method not in learned and method not in fixed:
+            if method not in played and method not in fixed:
                 fixed[method] = Runs(method, False, (values,))
     return out + list(fixed.values())
 

@@ -3,6 +3,7 @@ learned method from one folder per training seed.
 
     python benchmarks/table1.py --learned iql DIR_SEED0 DIR_SEED1 DIR_SEED2 [--learned vdn DIR ...] \
         [--title TEXT] --output results/table1/site10x100-none
+    python benchmarks/table1.py --learned iql DIR ... --learned iql+rivals=iql DIR ... --output OUT   # LABEL=METHOD
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from arl.table1 import write_table1
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--learned", nargs="+", action="append", required=True, metavar=("METHOD", "DIR"),
-                        help="a learned method and its benchmark folders, one per training seed")
+                        help="a learned method (or LABEL=METHOD) and its benchmark folders, one per training seed")
     parser.add_argument("--title", default="Table 1")
     parser.add_argument("--output", type=Path, required=True)
     args = parser.parse_args()

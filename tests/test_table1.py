@@ -89,3 +89,16 @@ def test_every_learned_method_is_tested(tmp_path):
     assert rows["vdn"]["vs_best_method"] == rows["iql"]["vs_best_method"] == "planner"
     assert rows["vdn"]["vs_ptq_diff"] == pytest.approx(rows["iql"]["vs_ptq_diff"] + 0.2)
     assert "vs_ptq_p" not in rows["ptq"] and "vs_ptq_p" not in rows["planner"]
+
+
+def test_two_variants_of_one_method_side_by_side_under_their_labels(tmp_path):
+    # a second run of iql, 10 s faster, in a folder of its own: shown as iql+x beside iql, PTQ and the planner from the first
+    learned = _study(tmp_path)
+    variant = _suite_folder(tmp_path / "v0", {"a": {"iql": [100, 110]}, "b": {"iql": [200, 210]}})
+    runs = gather({"iql": learned["iql"], "iql+x=iql": [variant]})
+    assert [r.method for r in runs] == ["iql", "iql+x", "ptq", "planner"]
+    assert list(runs[1].values[0]["a"]["tct"]) == [100, 110] and len(runs[0].values) == 2
+    rows = {r["method"]: r for r in summarize(runs)}
+    assert rows["iql+x"]["mean"] == pytest.approx((1.0 + 1.1 + 2.0 + 2.1) / 4)
+    with pytest.raises(ValueError, match="vdn: not in the suite results"):
+        gather({"iql+x=vdn": [variant]})
