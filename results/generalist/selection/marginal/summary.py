@@ -1,9 +1,13 @@
 """The table of ../marginal.md from the validation files in this folder: per run, the heavy set's
 mean normalized censored TCT, its paired difference to lookahead (t 95% over the 16 scenarios),
 episodes finished, EC, and the 40 fresh scenarios' three set means and their mean weighted by
-scenarios. Lookahead and the shipped seeds come from ../backlog/heavy_shipped.csv.
+scenarios. Lookahead and the shipped seeds come from ../backlog/heavy_shipped.csv. With
+``--compare A1,A2,.. B1,B2,..`` it compares two cells of runs instead (../rivals_seeds.md): per set,
+each cell's mean over its runs, their difference with a paired t 95% interval over the scenarios
+(each scenario's mean over a cell's runs), and a Welch test on the runs' set means.
 
     python results/generalist/selection/marginal/summary.py shipped_s0 td0_s0 mr_s0 ...
+    python results/generalist/selection/marginal/summary.py --compare rivals_long_s0,rivals_long_s1 shipped_s0,shipped_s1
 """
 import csv
 import sys
@@ -35,6 +39,40 @@ def heavy_rows(label: str) -> list[dict]:
     return rows(path) if path.exists() else []
 
 
+def fresh_rows(label: str) -> list[dict]:
+    """The label's episodes on the 40 fresh scenarios (scenario names made unique per set)."""
+    out = []
+    for seed in SETS:
+        for r in rows(HERE / f"fresh_{label}_{seed}.csv"):
+            out.append({**r, "scenario": f"{seed}/{r['scenario']}"})
+    return out
+
+
+def weighted(per: dict[str, float]) -> float:
+    """Mean over scenarios (the fresh sets weighted by their scenario counts, as in the table)."""
+    return float(np.mean(list(per.values())))
+
+
+def cell_text(scores: list[float]) -> str:
+    return f"{np.mean(scores):.3f} ({', '.join(f'{x:.3f}' for x in scores)})"
+
+
+def compare(cell_a: list[str], cell_b: list[str]) -> None:
+    print("| set | A (runs) | B (runs) | A − B [paired t 95% over scenarios] | Welch p over runs |")
+    print("|---|---|---|---|---|")
+    for name, load in (("heavy", heavy_rows), ("fresh 40", fresh_rows)):
+        per_a = [per_scenario(load(label)) for label in cell_a]
+        per_b = [per_scenario(load(label)) for label in cell_b]
+        scen = sorted(per_a[0])
+        if any(sorted(p) != scen for p in per_a + per_b):
+            raise SystemExit(f"{name}: the runs were not scored on the same scenarios")
+        d = np.array([np.mean([p[s] for p in per_a]) - np.mean([p[s] for p in per_b]) for s in scen])
+        half = stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
+        runs_a, runs_b = [weighted(p) for p in per_a], [weighted(p) for p in per_b]
+        p_value = stats.ttest_ind(runs_a, runs_b, equal_var=False).pvalue if min(len(runs_a), len(runs_b)) > 1 else float("nan")
+        print(f"| {name} | {cell_text(runs_a)} | {cell_text(runs_b)} | {d.mean():+.3f} ± {half:.3f} | {p_value:.2f} |")
+
+
 def main(labels: list[str]) -> None:
     look = per_scenario(rows(SHIPPED, "lookahead"))
     print("| run | heavy | − lookahead [t 95%] | finished | EC (kJ) | fresh 20000 | 30000 | 40000 | fresh weighted |")
@@ -64,4 +102,7 @@ def main(labels: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    if sys.argv[1:2] == ["--compare"]:
+        compare(sys.argv[2].split(","), sys.argv[3].split(","))
+    else:
+        main(sys.argv[1:])
