@@ -90,14 +90,15 @@ def gather(learned: Mapping[str, Sequence[Path]]) -> list[Runs]:
     :func:`learned_label`), then the classical and other fixed methods from the first folder that
     has them."""
     folders = {key: [read_benchmark_folder(Path(f)) for f in fs] for key, fs in learned.items()}
+    labels = {key: learned_label(key) for key in learned}
     out = []
     for key, data in folders.items():
-        label, method = learned_label(key)
+        label, method = labels[key]
         missing = [str(f) for f, d in zip(learned[key], data) if method not in d]
         if missing:
             raise ValueError(f"{method}: not in the suite results of {', '.join(missing)}")
         out.append(Runs(label, True, tuple(d[method] for d in data)))
-    played = {learned_label(key)[1] for key in learned}
+    played = {method for _, method in labels.values()}
     fixed: dict[str, Runs] = {}
     for data in (d for ds in folders.values() for d in ds):
         for method, values in data.items():

@@ -208,8 +208,8 @@ class ObservationBuilder:
 
     def task(self, rows: np.ndarray, remaining: np.ndarray, out: np.ndarray) -> None:
         """s_task of every robot of the sites at ``rows`` into ``out`` (R, n, task_size): the K
-        candidate slots, then the current task's ``remaining`` estimate (:func:`~arl.envs.foresight.remaining`) and
-        whether there is one."""
+        candidate slots, then the current task's ``remaining`` estimate
+        (:func:`~arl.envs.foresight.remaining`) and whether there is one."""
         st = self.store
         lay = st.scenario.layout
         _task_features(
@@ -261,9 +261,9 @@ class ObservationBuilder:
         """s_rival of every robot of the sites at ``rows`` into ``out`` (R, n, 2 K): per candidate
         slot, how many seconds (over ``ETA_SCALE``, clipped to [-1, 1]) sooner than this robot the
         soonest other robot that is up and can lift the block could reach the slot's depot, from
-        when (``remaining``, :func:`~arl.envs.foresight.remaining`) and where its errand ends, then the share of the
-        other robots that could be there first (what robots that share their plans know;
-        :func:`~arl.envs.foresight.rival_leads`). An empty slot, and a slot no other robot could
+        when (``remaining``, :func:`~arl.envs.foresight.remaining`) and where its errand ends,
+        then the share of the other robots that could be there first (what robots that share
+        their plans know; :func:`~arl.envs.foresight.rival_leads`). An empty slot, and a slot no other robot could
         take, read 0 and 0. Unlike the slot's contention it sees that a near robot busy for a
         minute is no rival."""
         lead, first = foresight.rival_leads(self.store, rows, remaining)

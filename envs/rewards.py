@@ -4,11 +4,10 @@
 elapsed simulated second, collaboration ``+lam x progress`` (team or individual credit), plus our
 optional energy penalty ``-mu`` per joule and our marginal completion (``+tau`` per own completed
 task, scaled by how much sooner the robot could reach its depot than any other robot able to
-take it). A reward
-is a list of :class:`Term` built from one config mapping ``{term name: {its parameters}}`` (the
-``terms:`` of ``configs/reward/*.yaml``) by :func:`reward_terms`; the TorchRL transforms
-(``arl.transforms``) and the PettingZoo env both compute their reward from these same terms, so a
-reward setting means the same thing everywhere.
+take it). A reward is a list of :class:`Term` built from one config mapping ``{term name: {its
+parameters}}`` (the ``terms:`` of ``configs/reward/*.yaml``) by :func:`reward_terms`; the TorchRL
+transforms (``arl.transforms``) and the PettingZoo env both compute their reward from these same
+terms, so a reward setting means the same thing everywhere.
 The simulator itself computes no reward. Terms use only arithmetic, so they work on numpy arrays
 and torch tensors alike.
 """
