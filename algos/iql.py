@@ -27,8 +27,8 @@ from torchrl.modules.models.multiagent import MultiAgentNetBase
 from torchrl.objectives import DQNLoss, HardUpdate, LossModule, SoftUpdate, ValueEstimators
 
 from ..envs.codes import Event
-from ..envs.keys import (AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DONE, AGENT_OBSERVATION, AGENT_PRESENT, AGENT_REWARD,
-                         AGENT_TERMINATED, GROUP, event_key)
+from ..envs.keys import (AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AGENT_DONE, AGENT_OBSERVATION, AGENT_PRESENT,
+                         AGENT_REWARD, AGENT_TERMINATED, GROUP, event_key)
 from ..envs.schema import ConfigError, param
 from .collection import EGreedy, collection_policy
 from .encoders import MultiAgentSlotNet
@@ -64,6 +64,8 @@ class IQLConfig:
     encoder: str = param("mlp", choices=("mlp", "slots"))  # mlp: over the flat observation | slots: shared slot encoder (algos/encoders.py)
     n_step: int = param(1, ge=1, le=10**6)  # steps (of n_step_unit) a target sums rewards over before it bootstraps (algos/returns.py)
     n_step_unit: str = param("epoch", choices=UNITS)  # epoch: the site's decision epochs | decision: the robot's own decisions (per-robot rewards only)
+    demo_weight: float = param(0.0, ge=0.0, le=1e6)  # weight of the large-margin loss on demonstrated decisions (train.demonstrator); 0: none
+    demo_margin: float = param(0.1, ge=0.0, le=1e6)  # how far the demonstrated action's value must lead every other legal action's
 
 
 class SharedNet(nn.Module):
@@ -95,6 +97,20 @@ def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
         net = MultiAgentMLP(n_agent_inputs=dims.n_obs, n_agent_outputs=dims.n_actions, n_agents=dims.n_agents,
                             centralized=False, share_params=cfg.share_params, depth=cfg.depth, num_cells=cfg.num_cells)
     return TensorDictModule(net, in_keys=[AGENT_OBSERVATION], out_keys=[ACTION_VALUE])
+
+
+def large_margin_loss(values: torch.Tensor, mask: torch.Tensor, action: torch.Tensor, chosen: torch.Tensor,
+                      margin: float) -> torch.Tensor:
+    """DQfD's supervised loss (Hester et al., AAAI 2018), ``max_a [Q(s, a) + margin * (a != a_E)] - Q(s, a_E)``
+    over the legal actions, averaged over the rows where ``chosen``: values ``(..., A)``, mask
+    ``(..., A)``, demonstrated actions and ``chosen`` ``(...)``. Zero where the demonstrated action
+    leads every other legal one by ``margin``; it pushes the greedy action towards the demonstrator's."""
+    if not chosen.any():
+        return values.sum() * 0.0
+    target = values.gather(-1, action.unsqueeze(-1)).squeeze(-1)
+    others = torch.ones_like(values).scatter(-1, action.unsqueeze(-1), 0.0) * margin
+    best = torch.where(mask, values + others, torch.finfo(values.dtype).min).amax(-1)
+    return (best - target)[chosen].mean()
 
 
 def _as_tuple(key: str | tuple[str, ...]) -> tuple[str, ...]:
@@ -200,7 +216,10 @@ class ValueLearner(Learner):
         losses = []
         params = list(self.loss.parameters())
         for _ in range(self.cfg.updates_per_batch):
-            loss = self.loss(self.buffer.sample())["loss"]
+            batch = self.buffer.sample()
+            loss = self.loss(batch)["loss"]
+            if self.cfg.demo_weight:
+                loss = loss + self.cfg.demo_weight * self.demonstration_loss(batch)
             if not torch.isfinite(loss):
                 raise TrainingError(f"non-finite loss {loss.item()} at update {self._updates} (key 'loss')")
             self.optimizer.zero_grad()
@@ -213,6 +232,17 @@ class ValueLearner(Learner):
             self._updates += 1
             losses.append(loss.item())
         return {"train/loss": float(np.mean(losses)), "train/grad_norm": float(norm)}
+
+    def demonstration_loss(self, batch: TensorDictBase) -> torch.Tensor:
+        """:func:`large_margin_loss` of the online Q-networks on the batch's demonstrated decisions
+        (rows with more than one legal action whose ``("agents", "demonstrated")`` flag is set;
+        none when the frames carry no flag)."""
+        flags = batch.get(AGENT_DEMONSTRATED, None)
+        if flags is None:
+            return torch.zeros(())
+        mask = batch.get(AGENT_ACTION_MASK)
+        values = self.qnet.module(batch.get(AGENT_OBSERVATION))
+        return large_margin_loss(values, mask, batch.get(AGENT_ACTION), flags & (mask.sum(-1) > 1), self.cfg.demo_margin)
 
     @property
     def updates(self) -> int:

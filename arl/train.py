@@ -41,6 +41,7 @@ from torchrl.record.loggers import CSVLogger
 from tqdm import tqdm
 
 from .algos.collection import single_threaded
+from .demonstration import Demonstrated
 from .algos.learned import LearnedPolicy
 from .algos.learner import EnvDims, Learner, TrainingError
 from .envs.codes import Event
@@ -50,11 +51,12 @@ from .envs.scenarios import load_scenario_distribution
 from .envs.schema import param
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
-from .registry import ALGORITHMS
+from .registry import ALGORITHMS, make_policy
 from .transforms import with_reward
 
 CHECKPOINT_VERSION = 1
 TRAIN_SEED_OFFSET = 1_000_003  # training episode seeds come from (seed + offset, env, episode)
+DEMONSTRATORS = tuple(name for name, spec in ALGORITHMS.items() if not spec.learns)
 
 
 class Interrupted(Exception):
@@ -117,9 +119,13 @@ class TrainConfig:
     scenarios: str | None = None  # a scenario distribution (configs/scenario_distribution/): each training episode draws its scenario; None: the scenario itself
     eval_scenarios: int = param(4, ge=1, le=10**4)  # with scenarios: evaluations play this many scenarios drawn from it with eval_seed; best.pt is chosen on their mean normalized TCT
     keep_evaluated: bool = False  # also keep the policy of every evaluation (checkpoints/eval_FRAMES.pt) for model selection after the run
+    demonstrator: str | None = param(None, choices=DEMONSTRATORS)  # a rule-based method that drives demo_sites of the sites (arl/demonstration.py); None: none
+    demo_sites: int = param(1, ge=1, le=4096)  # with demonstrator: the sites it drives (the first ones of the batch)
+    demo_frames: int = param(0, ge=0, le=10**12)  # with demonstrator: demonstrate during the first this many frames (0: the whole run)
 
 
-_SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios")
+_SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios",
+                   "demonstrator", "demo_sites", "demo_frames")
 
 
 @dataclass
@@ -145,7 +151,10 @@ class Trainer:
         train_cfg: TrainConfig,
         run_dir: Path,
         loggers: list | None = None,
+        demonstrator_params: Mapping[str, Any] | None = None,
     ) -> None:
+        """``demonstrator_params``: the fields of ``train_cfg.demonstrator``'s config (default: its
+        dataclass defaults; ``arl train`` passes its shipped YAML's)."""
         self.site, self.algo_name, self.algo_cfg = site, algo_name, algo_cfg
         self.reward_terms, self.cfg, self.run_dir = dict(reward_terms), train_cfg, Path(run_dir)
         if train_cfg.threads:  # collection always runs on one (algos/collection.py)
@@ -165,6 +174,14 @@ class Trainer:
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
         self.dims = EnvDims.of(self.env.base_env.core, self.env.full_action_spec_unbatched)
         self.algo: Learner = learner(algo_cfg, self.dims)
+        self.demonstrator_params = dict(demonstrator_params or {})
+        self.collect_policy = self.algo.collect_policy
+        if train_cfg.demonstrator is not None:
+            if train_cfg.demo_sites > train_cfg.n_envs:
+                raise ConfigError(f"train.demo_sites: must be at most train.n_envs ({train_cfg.n_envs}), got {train_cfg.demo_sites}")
+            name = train_cfg.demonstrator
+            self.collect_policy = Demonstrated(self.algo.collect_policy, env, lambda: make_policy(name, self.demonstrator_params),
+                                               train_cfg.demo_sites)
         self.state = RunState()
         self.saved_iteration: int | None = None  # the iteration last.pt holds
         self._resume: dict | None = None
@@ -185,6 +202,7 @@ class Trainer:
             "site": config_to_dict(self.site),
             "reward_terms": self.reward_terms,
             "train_cfg": dataclasses.asdict(self.cfg),
+            "demonstrator_params": self.demonstrator_params,
         }
 
     def save(self, path: Path, full: bool = True) -> None:
@@ -287,13 +305,14 @@ class Trainer:
         frames_per_batch = cfg.n_envs * cfg.steps_per_env
         collector = Collector(
             self.env,
-            self.algo.collect_policy,
+            self.collect_policy,
             frames_per_batch=frames_per_batch,
             total_frames=frames_per_batch * remaining,
             reset_at_each_iter=True,
             auto_register_policy_transforms=False,
         )
         self._restore_streams()
+        self._demonstrate()
         bar = tqdm(total=cfg.iterations, initial=self.state.iteration, disable=not cfg.progress, desc=f"{self.algo_name} {self.site.name}")
         start = time.perf_counter() - self.state.wall_s
         try:
@@ -341,11 +360,17 @@ class Trainer:
                     raise Interrupted(stop.signum, True, self.state.iteration)
                 if cfg.time_budget and time.perf_counter() - began >= cfg.time_budget:
                     break
+                self._demonstrate()
         finally:
             bar.close()
             collector.shutdown()
         self.save(last_checkpoint(self.run_dir))
         return self.state
+
+    def _demonstrate(self) -> None:
+        """Switch the demonstrator off for the next collection once ``train.demo_frames`` are collected."""
+        if isinstance(self.collect_policy, Demonstrated):
+            self.collect_policy.active = not self.cfg.demo_frames or self.state.frames < self.cfg.demo_frames
 
     def _collection_metrics(self, data) -> dict[str, float]:
         nxt = data.get("next")

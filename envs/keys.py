@@ -24,6 +24,7 @@ AGENT_DONE = (GROUP, DONE)
 AGENT_TERMINATED = (GROUP, TERMINATED)
 AGENT_TRUNCATED = (GROUP, TRUNCATED)
 AGENT_PRESENT = (GROUP, PRESENT)
+AGENT_DEMONSTRATED = (GROUP, "demonstrated")  # training frames: the robot's action came from a demonstrator (arl/demonstration.py)
 
 
 def event_key(name: str) -> tuple[str, str, str]:

@@ -224,6 +224,14 @@ class ConstructionTorchEnv(EnvBase):
         self._episodes[:] = 0
         self._last = None
 
+    def transition(self, b: int) -> Transition:
+        """Sub-env ``b``'s latest transition: what the policy acts on next."""
+        return self._last.row(b)
+
+    def running_seed(self, b: int) -> int:
+        """The seed of sub-env ``b``'s episode under way (the one its latest reset started)."""
+        return episode_seed(self._base_seed, b, int(self._episodes[b]) - 1)
+
     @property
     def sites(self) -> list:
         """The underlying :class:`~arl.envs.site.Site` objects, one per batch entry."""

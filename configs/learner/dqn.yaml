@@ -21,3 +21,5 @@ max_grad_norm: 10.0  # gradient clipping
 encoder: mlp  # mlp: over the flat observation | slots: one encoder shared by the K task slots (algos/encoders.py)
 n_step: 1  # steps (of n_step_unit) a target sums rewards over before it bootstraps (algos/returns.py)
 n_step_unit: epoch  # epoch: the site's decision epochs | decision: the robot's own decisions (iql, iql_shared)
+demo_weight: 0.0  # weight of DQfD's large-margin loss on demonstrated decisions (with train.demonstrator; arl/demonstration.py); 0 = none
+demo_margin: 0.1  # how far the demonstrated action's value must lead every other legal action's

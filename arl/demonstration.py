@@ -1,0 +1,75 @@
+"""Demonstrations during training: some of the collecting sites are driven by a rule-based method.
+
+With ``train.demonstrator: NAME`` (a rule-based method of ``configs/algo/``, e.g. ``lookahead``)
+the first ``train.demo_sites`` sites of every collection act by that method instead of by the
+learner's exploring policy, for the first ``train.demo_frames`` frames of the run (0: the whole
+run). Each demonstrated site plays as the method does in the evaluation harness: the method sees
+the same read-only :class:`~arl.algos.base.DecisionContext` and is reset at every episode with the
+harness's policy seed for that episode's site seed, so a demonstrated episode is the episode
+``arl benchmark`` would play with that seed. Every frame carries ``("agents", "demonstrated")``:
+true for the robots of demonstrated sites, so a learner can add a supervised term on them (the
+large-margin loss of DQfD, Hester et al., AAAI 2018: ``algo.demo_weight``) while its TD loss
+learns from them off-policy like from any other transition.
+
+Centralized training, decentralized execution: the demonstrator may be centralized (it only
+shapes the data); the trained agents still act on their own observations.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Callable
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from .algos.base import Policy, decision_context
+from .envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AGENT_OBSERVATION
+from .envs.torchrl_env import ConstructionTorchEnv
+from .evaluation import policy_seed
+
+
+class Demonstrated(TensorDictModuleBase):
+    """The learner's exploring ``policy`` on every site, its actions replaced by those of a
+    demonstrator (one ``make_policy()`` per site) on sites ``0 .. n_sites - 1`` while
+    :attr:`active`; writes the ``demonstrated`` flag of every robot."""
+
+    def __init__(self, policy: TensorDictModuleBase, env: ConstructionTorchEnv, make_policy: Callable[[], Policy],
+                 n_sites: int) -> None:
+        super().__init__()
+        if not 0 < n_sites <= env.core.n_sites:
+            raise ValueError(f"Demonstrated: n_sites must be in 1..{env.core.n_sites}, got {n_sites}")
+        self.policy, self.env = policy, env
+        self.demonstrators = [make_policy() for _ in range(n_sites)]
+        self._seeds: list[int | None] = [None] * n_sites  # the episode seed each demonstrator was last reset for
+        self.active = True
+        self.in_keys = [AGENT_OBSERVATION, AGENT_ACTION_MASK]
+        self.out_keys = [*policy.out_keys, AGENT_DEMONSTRATED]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        tensordict = self.policy(tensordict)
+        action = tensordict.get(AGENT_ACTION)
+        flags = torch.zeros(action.shape, dtype=torch.bool)
+        if self.active:
+            action = action.clone()
+            for b, demonstrator in enumerate(self.demonstrators):
+                n = self._act(b, demonstrator, action)
+                flags[b, :n] = True
+            tensordict.set(AGENT_ACTION, action)
+        tensordict.set(AGENT_DEMONSTRATED, flags)
+        return tensordict
+
+    def _act(self, b: int, demonstrator: Policy, action: torch.Tensor) -> int:
+        """Write the demonstrator's actions for site ``b`` into ``action``; return its robot count."""
+        site = self.env.sites[b]
+        seed = self.env.running_seed(b)
+        if self._seeds[b] != seed:  # a new episode
+            demonstrator.reset(policy_seed(seed))
+            self._seeds[b] = seed
+        tr = self.env.transition(b)
+        n = site.n  # a padded env's absent slots keep the learner's (only legal) action
+        tr = dataclasses.replace(tr, observation=tr.observation[:n], action_mask=tr.action_mask[:n])
+        action[b, :n] = torch.from_numpy(np.asarray(demonstrator.act(decision_context(site, tr, demonstrator.needs_errands))))
+        return n

@@ -1,0 +1,114 @@
+"""Demonstrations during training (arl/demonstration.py) and the large-margin loss on them."""
+
+import pytest
+import torch
+from torchrl.envs.utils import step_mdp
+
+from arl.algos.iql import IQLConfig, large_margin_loss
+from arl.cli import validate_command_line
+from arl.envs.config import ConfigError, load_scenario
+from arl.envs.core import EnvCore
+from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AGENT_OBSERVATION
+from arl.evaluation import run_episode
+from arl.registry import make_policy
+from arl.train import Trainer, TrainConfig, read_checkpoint
+
+PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
+FAULTY = load_scenario("site_small", faults={"comm_dropout": 0.3})  # the demonstrators draw from their own RNG
+
+
+def trainer(run_dir, site=FAULTY, demonstrator="lookahead", n_envs=3, demo_sites=1, demo_frames=0, iterations=2, **algo):
+    cfg = IQLConfig(eps_frames=500, batch_size=32, updates_per_batch=2, num_cells=32, **algo)
+    train = TrainConfig(n_envs=n_envs, steps_per_env=8, iterations=iterations, eval_every=iterations, eval_episodes=1,
+                        checkpoint_every=1, progress=False, demonstrator=demonstrator, demo_sites=demo_sites,
+                        demo_frames=demo_frames)
+    return Trainer(site, "iql", cfg, PAPER, train, run_dir, loggers=[])
+
+
+@pytest.mark.parametrize("method", ["lookahead", "cbba", "ptq"])
+def test_a_demonstrated_site_plays_the_harness_episode_of_its_seed(tmp_path, method):
+    t = trainer(tmp_path, demonstrator=method, n_envs=2, demo_sites=1)
+    env, policy = t.env, t.collect_policy
+    td = env.reset()
+    seed = env.base_env.running_seed(0)
+    actions = []
+    while True:
+        td = env.step(policy(td))
+        actions.append(td[AGENT_ACTION][0].clone())
+        assert td[AGENT_DEMONSTRATED][0].all() and not td[AGENT_DEMONSTRATED][1].any()
+        if td["next", "done"][0].item():
+            break
+        td = step_mdp(td)
+    played = env.base_env.sites[0].episode_metrics()
+    seen = []
+    row = run_episode(EnvCore(FAULTY), make_policy(method), seed, on_decision=lambda ctx, a: seen.append(a.copy()))
+    assert [a.tolist() for a in actions] == [a.tolist() for a in seen]
+    assert (played["tct"], played["energy"]) == (row["tct"], row["energy"])
+
+
+def test_demonstrations_stop_after_demo_frames_and_flag_only_their_frames(tmp_path):
+    t = trainer(tmp_path, demo_sites=2, demo_frames=24, iterations=3)  # 24 frames per iteration: the first one only
+    t.train()
+    assert not t.collect_policy.active
+    flags = t.algo.buffer[:][AGENT_DEMONSTRATED]
+    assert flags.shape == (72, FAULTY.n_robots)
+    assert int(flags.all(-1).sum()) == 2 * 8 and not (flags.any(-1) & ~flags.all(-1)).any()
+
+
+def test_resumed_demonstrated_run_equals_uninterrupted(tmp_path):
+    full = trainer(tmp_path / "full", iterations=4, demo_weight=1.0)
+    full.train()
+    part = trainer(tmp_path / "part", iterations=2, demo_weight=1.0)
+    part.train()
+    resumed = trainer(tmp_path / "part", iterations=4, demo_weight=1.0)
+    resumed.load(tmp_path / "part" / "checkpoints" / "last.pt")
+    resumed.train()
+    for k, v in full.algo.loss.state_dict().items():
+        assert torch.equal(v, resumed.algo.loss.state_dict()[k]), k
+
+
+def test_large_margin_loss_by_hand():
+    values = torch.tensor([[1.0, 2.0, 0.0, 9.0], [1.0, 2.0, 0.0, 9.0], [5.0, 0.0, 0.0, 0.0]])
+    mask = torch.tensor([[True, True, True, False]] * 3)  # the 9 is illegal
+    action = torch.tensor([0, 1, 0])
+    every = torch.tensor([True, True, True])
+    # row 0: max(1, 2.5, 0.5) - 1 = 1.5; row 1: max(1.5, 2, 0.5) - 2 = 0; row 2: leads by more than the margin: 0
+    assert large_margin_loss(values, mask, action, every, 0.5).item() == pytest.approx(1.5 / 3)
+    assert large_margin_loss(values, mask, action, torch.tensor([False, True, True]), 0.5).item() == 0.0
+    assert large_margin_loss(values, mask, action, torch.tensor([False] * 3), 0.5).item() == 0.0
+
+
+def agreement(t, frames):
+    """Share of the frames' demonstrated decisions whose greedy action is the demonstrator's."""
+    mask = frames[AGENT_ACTION_MASK]
+    chosen = frames[AGENT_DEMONSTRATED] & (mask.sum(-1) > 1)
+    with torch.no_grad():
+        values = t.algo.qnet.module(frames[AGENT_OBSERVATION]).masked_fill(~mask, -torch.inf)
+    return float((values.argmax(-1) == frames[AGENT_ACTION])[chosen].float().mean())
+
+
+def test_the_margin_loss_teaches_the_demonstrators_choices(tmp_path):
+    shares = {}
+    for weight in (0.0, 10.0):  # the TD loss alone learns values, not the demonstrator's ranking
+        t = trainer(tmp_path / str(weight), demonstrator="ptq", n_envs=2, demo_sites=2, iterations=1, demo_weight=weight, lr=3e-3)
+        t.train()
+        for _ in range(40):
+            t.algo.update()
+        shares[weight] = agreement(t, t.algo.buffer[:])
+    assert shares[10.0] >= 0.95 and shares[0.0] < 0.8
+
+
+def test_bad_demonstration_settings_are_refused(tmp_path):
+    with pytest.raises(ConfigError, match=r"train.demonstrator: 'iql' not allowed \(allowed: random, greedy, ptq"):
+        validate_command_line("train", ["algo=iql", "env=site_small", "train.demonstrator=iql"], False)
+    with pytest.raises(ConfigError, match=r"train.demo_sites: must be at most train.n_envs \(3\), got 4"):
+        trainer(tmp_path, demo_sites=4)
+
+
+def test_cli_trains_with_a_demonstrator_from_its_shipped_yaml(tmp_path):
+    from test_train import CLI_TINY, arl
+
+    res = arl("train", *CLI_TINY, "train.iterations=2", "train.demonstrator=lookahead", "algo.demo_weight=1.0", f"output={tmp_path}")
+    assert res.returncode == 0, res.stderr
+    meta = read_checkpoint(tmp_path / "checkpoints" / "last.pt")["meta"]
+    assert meta["train_cfg"]["demonstrator"] == "lookahead" and meta["demonstrator_params"]["max_wait"] == 10.0
