@@ -106,7 +106,6 @@ class Job:
     sweep: Sweep | None = None
     tune: TuneSpec | None = None
     skip: dict[str, str] = field(default_factory=dict)  # suite scenario -> why the learned method cannot play it
-    demonstrator_params: dict[str, Any] = field(default_factory=dict)  # the fields of train.demonstrator's shipped YAML
 
 
 def _algo_params(cfg: DictConfig, name: str) -> dict[str, Any]:
@@ -334,11 +333,6 @@ def _train_settings(cfg: DictConfig) -> tuple[TrainConfig, dict[str, Any]]:
     return train_cfg, terms
 
 
-def _demonstrator_params(cfg: DictConfig, train_cfg: TrainConfig) -> dict[str, Any]:
-    """The fields of ``train.demonstrator``'s shipped YAML (none without a demonstrator)."""
-    return _algo_params(cfg, train_cfg.demonstrator) if train_cfg.demonstrator else {}
-
-
 def _mark_modified_reward(cfg: DictConfig, terms: dict[str, Any]) -> None:
     """Rename ``reward.name`` to ``NAME-modified`` when overrides changed the terms of the shipped
     reward ``NAME``, so the recorded ``config.yaml`` and the default run folder do not name a
@@ -366,7 +360,7 @@ def _tune_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]
     train_cfg, terms = _train_settings(cfg)
     output = Path(cfg.output) if cfg.output is not None else Path("outputs") / "tune" / f"{spec.name}-{name}-{site.name}"
     return Job("tune", site, [algo], train_cfg.eval_episodes, train_cfg.seed, train_cfg.progress, output, cfg.overwrite, cfg,
-               train=train_cfg, reward_terms=terms, tune=spec, demonstrator_params=_demonstrator_params(cfg, train_cfg))
+               train=train_cfg, reward_terms=terms, tune=spec)
 
 
 def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any]], job_num: int | None) -> Job:
@@ -387,7 +381,7 @@ def _train_job(cfg: DictConfig, site: SiteConfig, algo: tuple[str, dict[str, Any
         if not cfg.overwrite and output.is_dir() and any(output.iterdir()):
             raise UsageError(f"output: {output} exists and is not empty (pass overwrite=true, or resume={output})")
     return Job("train", site, [algo], train_cfg.eval_episodes, train_cfg.seed, train_cfg.progress, output, cfg.overwrite, cfg,
-               resume=resume, train=train_cfg, reward_terms=terms, demonstrator_params=_demonstrator_params(cfg, train_cfg))
+               resume=resume, train=train_cfg, reward_terms=terms)
 
 
 def _loggers(job: Job) -> list:
@@ -422,8 +416,7 @@ def run_train(job: Job) -> None:
     created = not job.output.exists()
     _start_output(job)
     try:
-        trainer = Trainer(job.site, name, algorithm_config(name, params), job.reward_terms, job.train, job.output, loggers=[],
-                          demonstrator_params=job.demonstrator_params)
+        trainer = Trainer(job.site, name, algorithm_config(name, params), job.reward_terms, job.train, job.output, loggers=[])
         trainer.loggers = _loggers(job)  # after the checks: a wandb run of a refused job would outlive its folder
     except ConfigError as exc:  # what only the learner can check (e.g. the team sizes it trains on)
         if created:  # a run folder of nothing; one given with resume= or overwrite= is kept as it was
@@ -468,8 +461,7 @@ def run_tune(job: Job) -> None:
     """Run (or continue) a tuning study and report its best parameters (``arl/tune.py``)."""
     name, params = job.algos[0]
     _start_output(job)
-    study, best = run_study(job.tune, job.site, name, params, job.reward_terms, job.train, job.output,
-                            job.demonstrator_params)
+    study, best = run_study(job.tune, job.site, name, params, job.reward_terms, job.train, job.output)
     states = [t.state.name.lower() for t in study.get_trials(deepcopy=False)]
     print(f"study {study.study_name}: " + ", ".join(f"{states.count(s)} {s}" for s in sorted(set(states))))
     if best is None:

@@ -2,14 +2,17 @@
 
 With ``train.demonstrator: NAME`` (a rule-based method of ``configs/algo/``, e.g. ``lookahead``)
 the first ``train.demo_sites`` sites of every collection act by that method instead of by the
-learner's exploring policy, for the first ``train.demo_frames`` frames of the run (0: the whole
-run). Each demonstrated site plays as the method does in the evaluation harness: the method sees
+learner's exploring policy, in every collection that starts before ``train.demo_frames`` frames
+have been collected (0: the whole run; the switch happens between collections, so the last
+demonstrated one may end past ``demo_frames``). Each demonstrated site plays as the method does in the evaluation harness: the method sees
 the same read-only :class:`~arl.algos.base.DecisionContext` and is reset at every episode with the
 harness's policy seed for that episode's site seed, so a demonstrated episode is the episode
 ``arl benchmark`` would play with that seed. Every frame carries ``("agents", "demonstrated")``:
 true for the robots of demonstrated sites, so a learner can add a supervised term on them (the
 large-margin loss of DQfD, Hester et al., AAAI 2018: ``algo.demo_weight``) while its TD loss
-learns from them off-policy like from any other transition.
+learns from them off-policy like from any other transition. Demonstrated robots keep the learner's
+action values for its own choice in the frame (no loss reads them; both recompute). Epsilon
+anneals over all frames, and ``train/return_per_step`` averages over both kinds of site.
 
 Centralized training, decentralized execution: the demonstrator may be centralized (it only
 shapes the data); the trained agents still act on their own observations.
@@ -26,7 +29,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from .algos.base import Policy, decision_context
-from .envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AGENT_OBSERVATION
+from .envs.keys import AGENT_ACTION, AGENT_DEMONSTRATED
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import policy_seed
 
@@ -41,11 +44,12 @@ class Demonstrated(TensorDictModuleBase):
         super().__init__()
         if not 0 < n_sites <= env.core.n_sites:
             raise ValueError(f"Demonstrated: n_sites must be in 1..{env.core.n_sites}, got {n_sites}")
-        self.policy, self.env = policy, env
+        self.policy = policy
+        object.__setattr__(self, "env", env)  # read, not owned: not a submodule (nor in state_dict, .to(), .modules())
         self.demonstrators = [make_policy() for _ in range(n_sites)]
         self._seeds: list[int | None] = [None] * n_sites  # the episode seed each demonstrator was last reset for
         self.active = True
-        self.in_keys = [AGENT_OBSERVATION, AGENT_ACTION_MASK]
+        self.in_keys = list(policy.in_keys)
         self.out_keys = [*policy.out_keys, AGENT_DEMONSTRATED]
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:

@@ -36,14 +36,15 @@ from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
 import torch
+from tensordict.nn import TensorDictModuleBase
 from torchrl.collectors import Collector
 from torchrl.record.loggers import CSVLogger
 from tqdm import tqdm
 
 from .algos.collection import single_threaded
-from .demonstration import Demonstrated
 from .algos.learned import LearnedPolicy
 from .algos.learner import EnvDims, Learner, TrainingError
+from .demonstration import Demonstrated
 from .envs.codes import Event
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_PRESENT, AGENT_REWARD, event_key, reward_term_key
@@ -151,10 +152,7 @@ class Trainer:
         train_cfg: TrainConfig,
         run_dir: Path,
         loggers: list | None = None,
-        demonstrator_params: Mapping[str, Any] | None = None,
     ) -> None:
-        """``demonstrator_params``: the fields of ``train_cfg.demonstrator``'s config (default: its
-        dataclass defaults; ``arl train`` passes its shipped YAML's)."""
         self.site, self.algo_name, self.algo_cfg = site, algo_name, algo_cfg
         self.reward_terms, self.cfg, self.run_dir = dict(reward_terms), train_cfg, Path(run_dir)
         if train_cfg.threads:  # collection always runs on one (algos/collection.py)
@@ -174,19 +172,24 @@ class Trainer:
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
         self.dims = EnvDims.of(self.env.base_env.core, self.env.full_action_spec_unbatched)
         self.algo: Learner = learner(algo_cfg, self.dims)
-        self.demonstrator_params = dict(demonstrator_params or {})
-        self.collect_policy = self.algo.collect_policy
-        if train_cfg.demonstrator is not None:
-            if train_cfg.demo_sites > train_cfg.n_envs:
-                raise ConfigError(f"train.demo_sites: must be at most train.n_envs ({train_cfg.n_envs}), got {train_cfg.demo_sites}")
-            name = train_cfg.demonstrator
-            self.collect_policy = Demonstrated(self.algo.collect_policy, env, lambda: make_policy(name, self.demonstrator_params),
-                                               train_cfg.demo_sites)
+        self.collect_policy = self._demonstrated(self.algo.collect_policy, env)
         self.state = RunState()
         self.saved_iteration: int | None = None  # the iteration last.pt holds
         self._resume: dict | None = None
         self.loggers = loggers if loggers is not None else [CSVLogger(exp_name="logs", log_dir=str(self.run_dir))]
         self.on_evaluation: Callable[[RunState], None] | None = None  # called with the state after each evaluation
+
+    def _demonstrated(self, policy: TensorDictModuleBase, env: ConstructionTorchEnv) -> TensorDictModuleBase:
+        """``policy``, or with ``train.demonstrator`` the :class:`Demonstrated` policy over it
+        (the method with its shipped settings, which are its config's defaults)."""
+        cfg, demo_weight = self.cfg, getattr(self.algo_cfg, "demo_weight", 0.0)
+        if cfg.demonstrator is None:
+            if demo_weight:
+                raise ConfigError(f"algo.demo_weight: {demo_weight:g} needs demonstrations (set train.demonstrator)")
+            return policy
+        if cfg.demo_sites > cfg.n_envs:
+            raise ConfigError(f"train.demo_sites: must be at most train.n_envs ({cfg.n_envs}), got {cfg.demo_sites}")
+        return Demonstrated(policy, env, lambda: make_policy(cfg.demonstrator), cfg.demo_sites)
 
     # ------------------------------------------------------------------ checkpoints
     def meta(self) -> dict:
@@ -202,7 +205,6 @@ class Trainer:
             "site": config_to_dict(self.site),
             "reward_terms": self.reward_terms,
             "train_cfg": dataclasses.asdict(self.cfg),
-            "demonstrator_params": self.demonstrator_params,
         }
 
     def save(self, path: Path, full: bool = True) -> None:
@@ -234,13 +236,16 @@ class Trainer:
         if "learner" not in blob:
             raise TrainingError(f"checkpoint {path}: holds only the policy; resume from checkpoints/last.pt")
         mine = self.meta()
+        saved = {**blob["meta"],  # fields added since the checkpoint was written: their defaults
+                 "algo_cfg": {**dataclasses.asdict(type(self.algo_cfg)()), **blob["meta"]["algo_cfg"]},
+                 "train_cfg": {**dataclasses.asdict(TrainConfig()), **blob["meta"]["train_cfg"]}}
         for key in ("algo", "algo_cfg", "n_agents", "n_obs", "n_actions", "site", "reward_terms"):
-            if blob["meta"][key] != mine[key]:
+            if saved[key] != mine[key]:
                 raise TrainingError(f"checkpoint {path}: its {key} differs from this run's (resume with the same config)")
         for key in _SAME_ON_RESUME:  # what shapes the data stream and the meaning of best_score
-            if blob["meta"]["train_cfg"].get(key) != mine["train_cfg"][key]:
+            if saved["train_cfg"][key] != mine["train_cfg"][key]:
                 raise TrainingError(f"checkpoint {path}: its train.{key} differs from this run's "
-                                    f"({blob['meta']['train_cfg'].get(key)!r}, not {mine['train_cfg'][key]!r})")
+                                    f"({saved['train_cfg'][key]!r}, not {mine['train_cfg'][key]!r})")
         self.algo.load_state_dict(blob["learner"])
         self._resume = {"rng": blob["rng"], "episodes": blob["episodes"]}
         self.state = RunState(**blob["state"])

@@ -163,11 +163,9 @@ def write_summary(study: Any, output: Path, algo: str, defaults: Mapping[str, An
 
 
 def run_study(spec: TuneSpec, site: Any, algo: str, base_params: Mapping[str, Any], reward_terms: Mapping[str, Any],
-              train_cfg: Any, output: Path, demonstrator_params: Mapping[str, Any] | None = None,
-              ) -> tuple[Any, dict[str, Any] | None]:
+              train_cfg: Any, output: Path) -> tuple[Any, dict[str, Any] | None]:
     """Run trials until the study holds ``spec.trials`` finished (complete or pruned) ones, counting
-    those of every worker on the same storage; return the study and the best parameters.
-    ``demonstrator_params``: the fields of ``train_cfg.demonstrator``'s config, as for ``arl train``."""
+    those of every worker on the same storage; return the study and the best parameters."""
     from optuna.study import MaxTrialsCallback
     from optuna.trial import TrialState
     from torchrl.record.loggers import CSVLogger
@@ -181,7 +179,7 @@ def run_study(spec: TuneSpec, site: Any, algo: str, base_params: Mapping[str, An
         params = {**base_params, **{d.name: d.suggest(trial) for d in spec.space}}
         run = output / "trials" / str(trial.number)
         trainer = Trainer(site, algo, algorithm_config(algo, params), reward_terms, train_cfg, run,
-                          loggers=[CSVLogger(exp_name="logs", log_dir=str(run))], demonstrator_params=demonstrator_params)
+                          loggers=[CSVLogger(exp_name="logs", log_dir=str(run))])
         trainer.on_evaluation = reporter(trial)
         try:
             return float(trainer.train().best_score)

@@ -15,6 +15,7 @@ TRUNCATED = "truncated"
 STATE = "state"
 EVENTS = "events"
 PRESENT = "present"  # which agent slots hold a robot (an env over several team sizes pads to the largest)
+DEMONSTRATED = "demonstrated"  # training frames: the robot's action came from a demonstrator (arl/demonstration.py)
 
 AGENT_OBSERVATION = (GROUP, OBSERVATION)
 AGENT_ACTION_MASK = (GROUP, ACTION_MASK)
@@ -24,7 +25,7 @@ AGENT_DONE = (GROUP, DONE)
 AGENT_TERMINATED = (GROUP, TERMINATED)
 AGENT_TRUNCATED = (GROUP, TRUNCATED)
 AGENT_PRESENT = (GROUP, PRESENT)
-AGENT_DEMONSTRATED = (GROUP, "demonstrated")  # training frames: the robot's action came from a demonstrator (arl/demonstration.py)
+AGENT_DEMONSTRATED = (GROUP, DEMONSTRATED)
 
 
 def event_key(name: str) -> tuple[str, str, str]:

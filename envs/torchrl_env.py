@@ -226,10 +226,14 @@ class ConstructionTorchEnv(EnvBase):
 
     def transition(self, b: int) -> Transition:
         """Sub-env ``b``'s latest transition: what the policy acts on next."""
+        if self._last is None:
+            raise RuntimeError("ConstructionTorchEnv.transition: no episode under way (reset the env first)")
         return self._last.row(b)
 
     def running_seed(self, b: int) -> int:
         """The seed of sub-env ``b``'s episode under way (the one its latest reset started)."""
+        if self._episodes[b] == 0:
+            raise RuntimeError(f"ConstructionTorchEnv.running_seed: sub-env {b} has no episode under way (reset the env first)")
         return episode_seed(self._base_seed, b, int(self._episodes[b]) - 1)
 
     @property

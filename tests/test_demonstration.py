@@ -56,15 +56,30 @@ def test_demonstrations_stop_after_demo_frames_and_flag_only_their_frames(tmp_pa
 
 
 def test_resumed_demonstrated_run_equals_uninterrupted(tmp_path):
-    full = trainer(tmp_path / "full", iterations=4, demo_weight=1.0)
-    full.train()
-    part = trainer(tmp_path / "part", iterations=2, demo_weight=1.0)
-    part.train()
-    resumed = trainer(tmp_path / "part", iterations=4, demo_weight=1.0)
+    runs = {}
+    for name, iterations in (("full", 4), ("part", 2)):  # demonstrations in the first of 4 iterations only
+        runs[name] = trainer(tmp_path / name, iterations=iterations, demo_frames=24, demo_weight=1.0)
+        runs[name].train()
+    resumed = trainer(tmp_path / "part", iterations=4, demo_frames=24, demo_weight=1.0)
     resumed.load(tmp_path / "part" / "checkpoints" / "last.pt")
-    resumed.train()
-    for k, v in full.algo.loss.state_dict().items():
+    resumed.train()  # resumed past demo_frames: it must not demonstrate again
+    for k, v in runs["full"].algo.loss.state_dict().items():
         assert torch.equal(v, resumed.algo.loss.state_dict()[k]), k
+    assert torch.equal(runs["full"].algo.buffer[:][AGENT_DEMONSTRATED], resumed.algo.buffer[:][AGENT_DEMONSTRATED])
+
+
+def test_a_run_saved_before_the_demonstration_fields_still_resumes(tmp_path):
+    trainer(tmp_path, demonstrator=None).train()
+    path = tmp_path / "checkpoints" / "last.pt"
+    blob = torch.load(path, weights_only=False)
+    for key in ("demonstrator", "demo_sites", "demo_frames"):
+        del blob["meta"]["train_cfg"][key]
+    for key in ("demo_weight", "demo_margin"):
+        del blob["meta"]["algo_cfg"][key]
+    torch.save(blob, path)
+    resumed = trainer(tmp_path, demonstrator=None, iterations=3)
+    resumed.load(path)
+    assert resumed.train().iteration == 3
 
 
 def test_large_margin_loss_by_hand():
@@ -103,12 +118,14 @@ def test_bad_demonstration_settings_are_refused(tmp_path):
         validate_command_line("train", ["algo=iql", "env=site_small", "train.demonstrator=iql"], False)
     with pytest.raises(ConfigError, match=r"train.demo_sites: must be at most train.n_envs \(3\), got 4"):
         trainer(tmp_path, demo_sites=4)
+    with pytest.raises(ConfigError, match=r"algo.demo_weight: 1 needs demonstrations \(set train.demonstrator\)"):
+        trainer(tmp_path, demonstrator=None, demo_weight=1.0)
 
 
-def test_cli_trains_with_a_demonstrator_from_its_shipped_yaml(tmp_path):
+def test_cli_trains_with_a_demonstrator(tmp_path):
     from test_train import CLI_TINY, arl
 
     res = arl("train", *CLI_TINY, "train.iterations=2", "train.demonstrator=lookahead", "algo.demo_weight=1.0", f"output={tmp_path}")
     assert res.returncode == 0, res.stderr
     meta = read_checkpoint(tmp_path / "checkpoints" / "last.pt")["meta"]
-    assert meta["train_cfg"]["demonstrator"] == "lookahead" and meta["demonstrator_params"]["max_wait"] == 10.0
+    assert meta["train_cfg"]["demonstrator"] == "lookahead" and meta["algo_cfg"]["demo_weight"] == 1.0
