@@ -235,11 +235,9 @@ class ValueLearner(Learner):
 
     def demonstration_loss(self, batch: TensorDictBase) -> torch.Tensor:
         """:func:`large_margin_loss` of the online Q-networks on the batch's demonstrated decisions
-        (rows with more than one legal action whose ``("agents", "demonstrated")`` flag is set;
-        none when the frames carry no flag)."""
-        flags = batch.get(AGENT_DEMONSTRATED, None)
-        if flags is None:
-            return torch.zeros(())
+        (rows with more than one legal action whose ``("agents", "demonstrated")`` flag is set; the
+        trainer refuses ``demo_weight`` without a demonstrator, so the frames carry the flag)."""
+        flags = batch.get(AGENT_DEMONSTRATED)
         mask = batch.get(AGENT_ACTION_MASK)
         values = self.qnet.module(batch.get(AGENT_OBSERVATION))
         return large_margin_loss(values, mask, batch.get(AGENT_ACTION), flags & (mask.sum(-1) > 1), self.cfg.demo_margin)

@@ -122,7 +122,7 @@ class TrainConfig:
     keep_evaluated: bool = False  # also keep the policy of every evaluation (checkpoints/eval_FRAMES.pt) for model selection after the run
     demonstrator: str | None = param(None, choices=DEMONSTRATORS)  # a rule-based method that drives demo_sites of the sites (arl/demonstration.py); None: none
     demo_sites: int = param(1, ge=1, le=4096)  # with demonstrator: the sites it drives (the first ones of the batch)
-    demo_frames: int = param(0, ge=0, le=10**12)  # with demonstrator: demonstrate during the first this many frames (0: the whole run)
+    demo_frames: int = param(0, ge=0, le=10**12)  # with demonstrator: demonstrate in the collections that start before this many frames (0: the whole run)
 
 
 _SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios",

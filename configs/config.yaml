@@ -42,7 +42,7 @@ train:  # arl train (arl/train.py TrainConfig)
   keep_evaluated: false  # also keep the policy of every evaluation as checkpoints/eval_FRAMES.pt (model selection after the run, benchmarks/validate_checkpoints.py)
   demonstrator: null  # a rule-based method (its configs/algo/ YAML) that drives the first demo_sites sites of every collection (arl/demonstration.py); null = none
   demo_sites: 1  # with demonstrator: how many of the n_envs sites it drives
-  demo_frames: 0  # with demonstrator: demonstrate during the first this many frames; 0 = the whole run
+  demo_frames: 0  # with demonstrator: demonstrate in the collections that start before this many frames; 0 = the whole run
   progress: true
 logger:
   csv: true  # always written: RUN/logs/scalars/<group>/<name>.csv
