@@ -1,5 +1,6 @@
 """Demonstrations during training (arl/demonstration.py) and the large-margin loss on them."""
 
+import numpy as np
 import pytest
 import torch
 from torchrl.envs.utils import step_mdp
@@ -8,9 +9,10 @@ from arl.algos.iql import IQLConfig, large_margin_loss
 from arl.cli import validate_command_line
 from arl.envs.config import ConfigError, load_scenario
 from arl.envs.core import EnvCore
-from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AGENT_OBSERVATION
+from arl.envs.scenarios import load_scenario_distribution
+from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AGENT_OBSERVATION, AGENT_PRESENT
 from arl.evaluation import run_episode
-from arl.registry import make_policy
+from arl.registry import algorithm_config, make_policy
 from arl.train import Trainer, TrainConfig, read_checkpoint
 
 PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
@@ -44,6 +46,36 @@ def test_a_demonstrated_site_plays_the_harness_episode_of_its_seed(tmp_path, met
     row = run_episode(EnvCore(FAULTY), make_policy(method), seed, on_decision=lambda ctx, a: seen.append(a.copy()))
     assert [a.tolist() for a in actions] == [a.tolist() for a in seen]
     assert (played["tct"], played["energy"]) == (row["tct"], row["energy"])
+
+
+def test_on_a_padded_env_the_demonstrator_plays_the_drawn_team_and_flags_only_its_robots(tmp_path):
+    site = load_scenario("site10x100")
+    teams = load_scenario_distribution("generalist_teams")
+    cfg = algorithm_config("iql_shared", {"eps_frames": 500, "batch_size": 32, "num_cells": 32})
+    for seed in range(10):  # a training seed whose first episode draws a team smaller than the env's 20 slots
+        train = TrainConfig(n_envs=1, steps_per_env=8, iterations=1, eval_episodes=1, progress=False, seed=seed,
+                            scenarios="generalist_teams", demonstrator="lookahead", demo_sites=1)
+        t = Trainer(site, "iql_shared", cfg, PAPER, train, tmp_path / str(seed), loggers=[])
+        env, policy = t.env, t.collect_policy
+        td = env.reset()
+        if env.base_env.sites[0].n < 20:
+            break
+    n, episode = env.base_env.sites[0].n, env.base_env.running_seed(0)
+    assert n < 20 and td[AGENT_PRESENT][0, n:].sum() == 0
+    actions = []
+    while True:
+        td = env.step(policy(td))
+        assert torch.equal(td[AGENT_DEMONSTRATED][0], td[AGENT_PRESENT][0, :, 0])
+        assert int(td[AGENT_DEMONSTRATED][0].sum()) == n
+        actions.append(td[AGENT_ACTION][0, :n].clone())
+        if td["next", "done"][0].item():
+            break
+        td = step_mdp(td)
+    seen = []
+    drawn = teams.sample(np.random.default_rng(episode), like=site)
+    row = run_episode(EnvCore(drawn), make_policy("lookahead"), episode, on_decision=lambda ctx, a: seen.append(a.copy()))
+    assert [a.tolist() for a in actions] == [a.tolist() for a in seen]
+    assert env.base_env.sites[0].episode_metrics()["tct"] == row["tct"]
 
 
 def test_demonstrations_stop_after_demo_frames_and_flag_only_their_frames(tmp_path):
