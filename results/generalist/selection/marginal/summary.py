@@ -63,6 +63,9 @@ def compare(cell_a: list[str], cell_b: list[str]) -> None:
     for name, load in (("heavy", heavy_rows), ("fresh 40", fresh_rows)):
         per_a = [per_scenario(load(label)) for label in cell_a]
         per_b = [per_scenario(load(label)) for label in cell_b]
+        if not all(per_a + per_b):
+            print(f"| {name} | not scored for every run | | | |")
+            continue
         scen = sorted(per_a[0])
         if any(sorted(p) != scen for p in per_a + per_b):
             raise SystemExit(f"{name}: the runs were not scored on the same scenarios")
