@@ -52,16 +52,16 @@ def test_on_a_padded_env_the_demonstrator_plays_the_drawn_team_and_flags_only_it
     site = load_scenario("site10x100")
     teams = load_scenario_distribution("generalist_teams")
     cfg = algorithm_config("iql_shared", {"eps_frames": 500, "batch_size": 32, "num_cells": 32})
-    for seed in range(10):  # a training seed whose first episode draws a team smaller than the env's 20 slots
+    for seed in range(10):  # a training seed whose first episode draws a team smaller than the env's slots
         train = TrainConfig(n_envs=1, steps_per_env=8, iterations=1, eval_episodes=1, progress=False, seed=seed,
                             scenarios="generalist_teams", demonstrator="lookahead", demo_sites=1)
         t = Trainer(site, "iql_shared", cfg, PAPER, train, tmp_path / str(seed), loggers=[])
         env, policy = t.env, t.collect_policy
         td = env.reset()
-        if env.base_env.sites[0].n < 20:
+        if env.base_env.sites[0].n < env.base_env.core.n_robots:
             break
     n, episode = env.base_env.sites[0].n, env.base_env.running_seed(0)
-    assert n < 20 and td[AGENT_PRESENT][0, n:].sum() == 0
+    assert n < env.base_env.core.n_robots and td[AGENT_PRESENT][0, n:].sum() == 0
     actions = []
     while True:
         td = env.step(policy(td))

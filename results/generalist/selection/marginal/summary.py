@@ -43,7 +43,8 @@ def fresh_rows(label: str) -> list[dict]:
     """The label's episodes on the 40 fresh scenarios (scenario names made unique per set)."""
     out = []
     for seed in SETS:
-        for r in rows(HERE / f"fresh_{label}_{seed}.csv"):
+        path = HERE / f"fresh_{label}_{seed}.csv"
+        for r in rows(path) if path.exists() else []:
             out.append({**r, "scenario": f"{seed}/{r['scenario']}"})
     return out
 
