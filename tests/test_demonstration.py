@@ -78,6 +78,19 @@ def test_on_a_padded_env_the_demonstrator_plays_the_drawn_team_and_flags_only_it
     assert env.base_env.sites[0].episode_metrics()["tct"] == row["tct"]
 
 
+def test_on_a_padded_env_the_flags_follow_each_episodes_team(tmp_path):
+    cfg = algorithm_config("iql_shared", {"eps_frames": 500, "batch_size": 32, "num_cells": 32, "updates_per_batch": 1})
+    train = TrainConfig(n_envs=1, steps_per_env=250, iterations=2, eval_every=1000, checkpoint_every=1000, eval_episodes=1,
+                        eval_scenarios=1, progress=False, scenarios="generalist_teams", demonstrator="lookahead",
+                        demo_sites=1)
+    t = Trainer(load_scenario("site10x100"), "iql_shared", cfg, PAPER, train, tmp_path, loggers=[])
+    t.train()
+    frames = t.algo.buffer[:]
+    flags, present = frames[AGENT_DEMONSTRATED], frames[AGENT_PRESENT][..., 0]
+    assert torch.equal(flags, present)
+    assert len(present.sum(-1).unique()) >= 2  # the run crossed a reset to a team of another size
+
+
 def test_demonstrations_stop_after_demo_frames_and_flag_only_their_frames(tmp_path):
     t = trainer(tmp_path, demo_sites=2, demo_frames=24, iterations=3)  # 24 frames per iteration: the first one only
     t.train()
