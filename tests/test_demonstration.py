@@ -27,55 +27,50 @@ def trainer(run_dir, site=FAULTY, demonstrator="lookahead", n_envs=3, demo_sites
     return Trainer(site, "iql", cfg, PAPER, train, run_dir, loggers=[])
 
 
-@pytest.mark.parametrize("method", ["lookahead", "cbba", "ptq"])
-def test_a_demonstrated_site_plays_the_harness_episode_of_its_seed(tmp_path, method):
-    t = trainer(tmp_path, demonstrator=method, n_envs=2, demo_sites=1)
-    env, policy = t.env, t.collect_policy
-    td = env.reset()
-    seed = env.base_env.running_seed(0)
+def assert_site0_plays_the_harness_episode(env, policy, td, cfg, method):
+    """Play site 0's episode under way with the demonstrated ``policy``: every step flags exactly
+    site 0's robots (its present slots on a padded env), and its actions and outcome are those of
+    ``method`` in the harness episode of its seed on ``cfg``, the scenario the site plays."""
+    site, seed = env.base_env.sites[0], env.base_env.running_seed(0)
     actions = []
     while True:
         td = env.step(policy(td))
-        actions.append(td[AGENT_ACTION][0].clone())
-        assert td[AGENT_DEMONSTRATED][0].all() and not td[AGENT_DEMONSTRATED][1].any()
+        flags = td[AGENT_DEMONSTRATED]
+        assert flags[0, :site.n].all() and not flags[0, site.n:].any() and not flags[1:].any()
+        if env.base_env.padded:
+            assert torch.equal(flags[0], td[AGENT_PRESENT][0, :, 0])
+        actions.append(td[AGENT_ACTION][0, :site.n].tolist())
         if td["next", "done"][0].item():
             break
         td = step_mdp(td)
-    played = env.base_env.sites[0].episode_metrics()
     seen = []
-    row = run_episode(EnvCore(FAULTY), make_policy(method), seed, on_decision=lambda ctx, a: seen.append(a.copy()))
-    assert [a.tolist() for a in actions] == [a.tolist() for a in seen]
+    row = run_episode(EnvCore(cfg), make_policy(method), seed, on_decision=lambda ctx, a: seen.append(a.tolist()))
+    played = site.episode_metrics()
+    assert actions == seen
     assert (played["tct"], played["energy"]) == (row["tct"], row["energy"])
+
+
+@pytest.mark.parametrize("method", ["lookahead", "cbba", "ptq"])
+def test_a_demonstrated_site_plays_the_harness_episode_of_its_seed(tmp_path, method):
+    t = trainer(tmp_path, demonstrator=method, n_envs=2, demo_sites=1)
+    assert_site0_plays_the_harness_episode(t.env, t.collect_policy, t.env.reset(), FAULTY, method)
 
 
 def test_on_a_padded_env_the_demonstrator_plays_the_drawn_team_and_flags_only_its_robots(tmp_path):
     site = load_scenario("site10x100")
-    teams = load_scenario_distribution("generalist_teams")
     cfg = algorithm_config("iql_shared", {"eps_frames": 500, "batch_size": 32, "num_cells": 32})
     for seed in range(10):  # a training seed whose first episode draws a team smaller than the env's slots
         train = TrainConfig(n_envs=1, steps_per_env=8, iterations=1, eval_episodes=1, progress=False, seed=seed,
                             scenarios="generalist_teams", demonstrator="lookahead", demo_sites=1)
         t = Trainer(site, "iql_shared", cfg, PAPER, train, tmp_path / str(seed), loggers=[])
-        env, policy = t.env, t.collect_policy
+        env = t.env
         td = env.reset()
         if env.base_env.sites[0].n < env.base_env.core.n_robots:
             break
     n, episode = env.base_env.sites[0].n, env.base_env.running_seed(0)
     assert n < env.base_env.core.n_robots and td[AGENT_PRESENT][0, n:].sum() == 0
-    actions = []
-    while True:
-        td = env.step(policy(td))
-        assert torch.equal(td[AGENT_DEMONSTRATED][0], td[AGENT_PRESENT][0, :, 0])
-        assert int(td[AGENT_DEMONSTRATED][0].sum()) == n
-        actions.append(td[AGENT_ACTION][0, :n].clone())
-        if td["next", "done"][0].item():
-            break
-        td = step_mdp(td)
-    seen = []
-    drawn = teams.sample(np.random.default_rng(episode), like=site)
-    row = run_episode(EnvCore(drawn), make_policy("lookahead"), episode, on_decision=lambda ctx, a: seen.append(a.copy()))
-    assert [a.tolist() for a in actions] == [a.tolist() for a in seen]
-    assert env.base_env.sites[0].episode_metrics()["tct"] == row["tct"]
+    drawn = load_scenario_distribution("generalist_teams").sample(np.random.default_rng(episode), like=site)
+    assert_site0_plays_the_harness_episode(env, t.collect_policy, td, drawn, "lookahead")
 
 
 def test_on_a_padded_env_the_flags_follow_each_episodes_team(tmp_path):
