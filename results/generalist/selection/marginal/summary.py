@@ -39,14 +39,15 @@ def heavy_rows(label: str) -> list[dict]:
     return rows(path) if path.exists() else []
 
 
+def fresh_sets(label: str) -> dict[int, list[dict]]:
+    """The label's episodes in each fresh set it was scored on, by set seed."""
+    paths = {seed: HERE / f"fresh_{label}_{seed}.csv" for seed in SETS}
+    return {seed: rows(path) for seed, path in paths.items() if path.exists()}
+
+
 def fresh_rows(label: str) -> list[dict]:
     """The label's episodes on the 40 fresh scenarios (scenario names made unique per set)."""
-    out = []
-    for seed in SETS:
-        path = HERE / f"fresh_{label}_{seed}.csv"
-        for r in rows(path) if path.exists() else []:
-            out.append({**r, "scenario": f"{seed}/{r['scenario']}"})
-    return out
+    return [{**r, "scenario": f"{seed}/{r['scenario']}"} for seed, rs in fresh_sets(label).items() for r in rs]
 
 
 def weighted(per: dict[str, float]) -> float:
@@ -94,11 +95,7 @@ def main(labels: list[str]) -> None:
             cells += [f"{tct:.3f}", f"{d.mean():+.3f} ± {half:.3f}", f"{done:.0f} / {len(rs)}", f"{ec:.1f}"]
         else:
             cells += [""] * 4
-        means = {}
-        for seed in SETS:
-            path = HERE / f"fresh_{label}_{seed}.csv"
-            if path.exists():
-                means[seed] = np.mean([float(r["tct_censored_normalized"]) for r in rows(path)])
+        means = {seed: np.mean([float(r["tct_censored_normalized"]) for r in rs]) for seed, rs in fresh_sets(label).items()}
         cells += [f"{means[s]:.3f}" if s in means else "" for s in SETS]
         full = len(means) == len(SETS)
         cells.append(f"{sum(SETS[s] * means[s] for s in SETS) / sum(SETS.values()):.3f}" if full else "")
