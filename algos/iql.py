@@ -31,7 +31,7 @@ from ..envs.keys import (AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AG
                          AGENT_REWARD, AGENT_TERMINATED, GROUP, event_key)
 from ..envs.schema import ConfigError, param
 from .collection import EGreedy, collection_policy
-from .encoders import MultiAgentSlotNet
+from .encoders import ENCODERS, MultiAgentSlotNet
 from .learner import EnvDims, Learner, TrainingError
 from .replay import CompactTensorStorage
 from .returns import UNITS, multi_step
@@ -61,7 +61,7 @@ class IQLConfig:
     buffer_size: int = param(50_000, ge=1, le=10**9)  # replay capacity
     updates_per_batch: int = param(8, ge=1, le=10**6)  # updates per collected batch
     max_grad_norm: float = param(10.0, ge=0.0, le=1e9)  # gradient clipping
-    encoder: str = param("mlp", choices=("mlp", "slots"))  # mlp: over the flat observation | slots: shared slot encoder (algos/encoders.py)
+    encoder: str = param("mlp", choices=ENCODERS)  # mlp: over the flat observation | slots: shared slot encoder | attention: slots + slot attention (algos/encoders.py)
     n_step: int = param(1, ge=1, le=10**6)  # steps (of n_step_unit) a target sums rewards over before it bootstraps (algos/returns.py)
     n_step_unit: str = param("epoch", choices=UNITS)  # epoch: the site's decision epochs | decision: the robot's own decisions (per-robot rewards only)
     demo_weight: float = param(0.0, ge=0.0, le=1e6)  # weight of the large-margin loss on demonstrated decisions (train.demonstrator); 0: none
@@ -87,12 +87,13 @@ class SharedNet(nn.Module):
 
 def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
     """The robots' Q-networks: observation -> action values, one per robot unless shared; an MLP,
-    or with ``encoder: slots`` a :class:`~arl.algos.encoders.SlotQNet` over the env's slot layout."""
-    if cfg.encoder == "slots":
+    or with ``encoder: slots`` / ``attention`` a :class:`~arl.algos.encoders.SlotQNet` over the env's slot layout."""
+    if cfg.encoder != "mlp":
         if not dims.slots:
-            raise ConfigError("algo.encoder: 'slots' needs the task slots in the observation (env.obs.use_task: true)")
+            raise ConfigError(f"algo.encoder: '{cfg.encoder}' needs the task slots in the observation (env.obs.use_task: true)")
         net: MultiAgentNetBase = MultiAgentSlotNet(dims.n_agents, cfg.share_params, dims.slots, dims.context,
-                                                    dims.n_actions - len(dims.slots), cfg.num_cells, cfg.depth)
+                                                    dims.n_actions - len(dims.slots), cfg.num_cells, cfg.depth,
+                                                    attention=cfg.encoder == "attention")
     else:
         net = MultiAgentMLP(n_agent_inputs=dims.n_obs, n_agent_outputs=dims.n_actions, n_agents=dims.n_agents,
                             centralized=False, share_params=cfg.share_params, depth=cfg.depth, num_cells=cfg.num_cells)

@@ -8,7 +8,7 @@ collection it splits the time into the simulation (``BatchCore`` steps and reset
 calls, the replay-buffer writes, the checkpoint writes and the rest: the TorchRL and tensordict
 machinery (the env wrapper, reward transforms, step_mdp, the Collector).
 
-    python benchmarks/train_throughput.py [--env site10x100] [--algo iql] [--encoder mlp|slots] [--iterations 10]
+    python benchmarks/train_throughput.py [--env site10x100] [--algo iql] [--encoder mlp|slots|attention] [--iterations 10]
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def main() -> None:
     parser.add_argument("--n-envs", type=int, default=8)
     parser.add_argument("--steps-per-env", type=int, default=160)
     parser.add_argument("--updates-per-batch", type=int, default=16)
-    parser.add_argument("--encoder", default="mlp", help="the learner's Q-network encoder (algo.encoder: mlp or slots)")
+    parser.add_argument("--encoder", default="mlp", help="the learner's Q-network encoder (algo.encoder: mlp, slots or attention)")
     parser.add_argument("--output", default="results/train_throughput.json")
     args = parser.parse_args()
     seconds = dict.fromkeys(("update", "evaluate", "sim", "policy", "buffer", "save"), 0.0)

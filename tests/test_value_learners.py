@@ -81,7 +81,7 @@ def test_padded_env_trains_only_a_shared_network_on_its_present_robots():
     assert set(algo.update()) >= {"train/loss"}
 
 
-@pytest.mark.parametrize("encoder", ["mlp", "slots"])
+@pytest.mark.parametrize("encoder", ["mlp", "slots", "attention"])
 def test_shared_network_runs_on_any_team_with_the_same_values(encoder):
     dims = EnvDims(20, 7, 5, 3, slots=((0, 1), (2, 3)), context=(4, 5, 6))
     net = build_qnet(algorithm_config("iql_shared", {"encoder": encoder}), dims).module
@@ -93,12 +93,13 @@ def test_shared_network_runs_on_any_team_with_the_same_values(encoder):
         SharedNet(build_qnet(algorithm_config("iql", {"encoder": encoder}), dims).module)
 
 
-def test_slot_encoder_values_follow_their_slots_when_slots_are_permuted():
+@pytest.mark.parametrize("attention", [False, True])
+def test_slot_encoder_values_follow_their_slots_when_slots_are_permuted(attention):
     from arl.algos.encoders import SlotQNet
 
     torch.manual_seed(0)
     slots, context = ((0, 1, 2), (3, 4, 5), (6, 7, 8)), (9, 10)
-    net = SlotQNet(slots, context, n_other=3, num_cells=16, depth=2)
+    net = SlotQNet(slots, context, n_other=3, num_cells=16, depth=2, attention=attention)
     x = torch.randn(4, 11)
     perm = [2, 0, 1]
     y = x.clone()
@@ -111,11 +112,45 @@ def test_slot_encoder_values_follow_their_slots_when_slots_are_permuted():
     assert not torch.allclose(net(x + 0.5 * (torch.arange(11) == 9)), qx)  # the context matters
 
 
-def test_slot_encoder_trains_and_plays_from_its_checkpoint(tmp_path):
+def test_slot_attention_mixes_the_slots_and_the_robot_into_each_slot_and_is_residual():
+    """Each slot's updated embedding depends on every other slot and on the robot's features (what
+    the mean/max pooling alone cannot give a slot); with its two residual branches zeroed the
+    attention network is exactly the deep set with the same weights."""
+    from arl.algos.encoders import SlotAttention, SlotQNet
+
+    torch.manual_seed(0)
+    block = SlotAttention(8, 3, 4)
+    slots, context = torch.randn(3, 8), torch.randn(3)
+    d_slots, d_context = torch.autograd.functional.jacobian(block, (slots, context))  # (K, e, K, e), (K, e, C)
+    assert all(d_slots[i, :, j].abs().sum() > 0 for i in range(3) for j in range(3) if i != j)
+    assert all(d_context[i].abs().sum() > 0 for i in range(3))
+
+    layout, ctx = ((0, 1), (2, 3), (4, 5)), (6, 7)
+    attention = SlotQNet(layout, ctx, n_other=2, num_cells=16, depth=1, attention=True)
+    deep_set = SlotQNet(layout, ctx, n_other=2, num_cells=16, depth=1)
+    deep_set.load_state_dict({k: v for k, v in attention.state_dict().items() if not k.startswith("attention.")})
+    x = torch.randn(5, 8)
+    assert not torch.allclose(attention(x), deep_set(x))
+    with torch.no_grad():
+        for layer in (attention.attention.attention_out, attention.attention.feedforward[-1]):
+            layer.weight.zero_()
+            layer.bias.zero_()
+    assert torch.equal(attention(x), deep_set(x))
+
+
+def test_attention_needs_a_width_its_heads_divide():
+    from arl.algos.encoders import SlotAttention
+
+    with pytest.raises(ValueError, match="width 6 is not a multiple of heads 4"):
+        SlotAttention(6, 2, 4)
+
+
+@pytest.mark.parametrize("encoder", ["slots", "attention"])
+def test_slot_encoder_trains_and_plays_from_its_checkpoint(tmp_path, encoder):
     from arl.cli import main
 
     run = tmp_path / "run"
-    assert main(["train", "algo=iql", "algo.encoder=slots", "env=site_small", "train.n_envs=2", "train.steps_per_env=8",
+    assert main(["train", "algo=iql", f"algo.encoder={encoder}", "env=site_small", "train.n_envs=2", "train.steps_per_env=8",
                  "train.iterations=2", "train.eval_every=2", "train.eval_episodes=1", "train.progress=false",
                  "logger.wandb.mode=disabled", f"output={run}"]) == 0
     out = tmp_path / "eval"
