@@ -11,10 +11,14 @@ settings (from its meta). With ``--per-scenario PATH`` it also prints each scena
 heavy carriers, supply) with every player's figure, and writes every episode's row to ``PATH``:
 where a learner loses to the classical methods, on which kinds of scenario. With ``--variants
 4,5`` it draws from only those variants of the distribution (a validation set of one kind of
-scenario, such as heterogeneous fleets).
+scenario, such as heterogeneous fleets). ``--fresh`` plays the generalists' fresh validation sets
+(:data:`FRESH_SETS`, 40 scenarios in three sets) in turn instead of one set, each set's episodes
+into ``PATH``'s name with ``_SEED`` added.
 
     python benchmarks/validate_checkpoints.py --distribution generalist_teams \\
         --checkpoints runs/a/checkpoints/best.pt runs/b/checkpoints/best.pt --methods greedy,lookahead
+    python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints best.pt --fresh \\
+        --per-scenario results/generalist/selection/marginal/fresh_LABEL.csv
 """
 
 from __future__ import annotations
@@ -37,6 +41,20 @@ def checkpoint_site(path: Path) -> tuple[str, SiteConfig]:
     """The algorithm and training scenario (observation settings included) of a checkpoint."""
     meta = read_checkpoint(path)["meta"]
     return meta["algo"], load_scenario(meta["site"])
+
+
+class ValidationSet(NamedTuple):
+    """Validation scenarios of a distribution: the seed that draws them and their episode seeds,
+    how many scenarios, how many episodes on each."""
+
+    seed: int
+    scenarios: int
+    episodes: int
+
+
+# the generalists' fresh validation scenarios (results/generalist/selection/): seeds that no run
+# validates on during training (train.eval_seed) and that never draw the test split
+FRESH_SETS = (ValidationSet(20_000, 8, 5), ValidationSet(30_000, 16, 5), ValidationSet(40_000, 16, 4))
 
 
 class Validation(NamedTuple):
@@ -116,30 +134,20 @@ def variant_indices(text: str) -> list[int]:
         raise argparse.ArgumentTypeError(f"comma-separated variant indices, got {text!r}") from None
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--distribution", required=True)
-    parser.add_argument("--checkpoints", nargs="+", type=Path, required=True)
-    parser.add_argument("--methods", default="", help="comma-separated classical methods to compare with")
-    parser.add_argument("--scenarios", type=int, default=8)
-    parser.add_argument("--episodes", type=int, default=5)
-    parser.add_argument("--seed", type=int, default=20_000, help="draws the scenarios and the episode seeds")
-    parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters the methods play with")
-    parser.add_argument("--variants", type=variant_indices, default=None,
-                        help="comma-separated indices of the distribution's variants to draw from (default: all)")
-    parser.add_argument("--per-scenario", type=Path, default=None,
-                        help="also print each scenario's figures and write every episode's row to this CSV")
-    args = parser.parse_args()
-    if args.per_scenario is not None and not args.per_scenario.parent.is_dir():
-        parser.error(f"--per-scenario: folder {args.per_scenario.parent} does not exist")
-    try:
-        sites, rows, episodes = validate(args.distribution, args.checkpoints, [m for m in args.methods.split(",") if m],
-                                         args.scenarios, args.episodes, args.seed, args.params_suite, args.variants)
-    except ConfigError as e:
-        parser.error(str(e))
+def set_csv(path: Path, seed: int) -> Path:
+    """Where ``--fresh`` writes the episodes of the set drawn with ``seed``: ``path`` with ``_SEED`` added."""
+    return path.with_name(f"{path.stem}_{seed}{path.suffix}")
+
+
+def report(args: argparse.Namespace, vset: ValidationSet, per_scenario: Path | None) -> None:
+    """Plays one validation set and prints its table (and with ``per_scenario`` its scenarios,
+    writing the episodes there)."""
+    methods = [m for m in args.methods.split(",") if m]
+    sites, rows, episodes = validate(args.distribution, args.checkpoints, methods, vset.scenarios, vset.episodes,
+                                     vset.seed, args.params_suite, args.variants)
     only = "" if args.variants is None else f" (variants {','.join(map(str, args.variants))})"
-    print(f"{args.scenarios} scenarios of {args.distribution}{only} drawn with seed {args.seed} (team sizes "
-          f"{[s.n_robots for s in sites]}), {args.episodes} episodes each; checkpoints: "
+    print(f"{vset.scenarios} scenarios of {args.distribution}{only} drawn with seed {vset.seed} (team sizes "
+          f"{[s.n_robots for s in sites]}), {vset.episodes} episodes each; checkpoints: "
           + ", ".join(f"#{i} {p}" for i, p in enumerate(args.checkpoints)) + "\n")
     print("| method | norm. censored TCT [95% CI] | − best classical [paired 95% CI] | EC (kJ) [95% CI] | SR (%) |")
     print("|---|---|---|---|---|")
@@ -148,10 +156,40 @@ def main() -> None:
               if "vs_best_mean" in r else "")
         print(f"| {r['method']} | {r['tct_norm_mean']:.3f} [{r['tct_norm_ci_lo']:.3f}, {r['tct_norm_ci_hi']:.3f}] | {vs} "
               f"| {r['ec_mean']:.1f} [{r['ec_ci_lo']:.1f}, {r['ec_ci_hi']:.1f}] | {r['sr']:.1f} |")
-    if args.per_scenario is not None:
-        write_csv(args.per_scenario, episodes)
+    if per_scenario is not None:
+        write_csv(per_scenario, episodes)
         print("\nPer scenario: mean normalized censored TCT (episodes finished of played)\n")
         print(per_scenario_table(episodes))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--distribution", required=True)
+    parser.add_argument("--checkpoints", nargs="+", type=Path, required=True)
+    parser.add_argument("--methods", default="", help="comma-separated classical methods to compare with")
+    parser.add_argument("--scenarios", type=int, default=8)
+    parser.add_argument("--episodes", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=20_000, help="draws the scenarios and the episode seeds")
+    parser.add_argument("--fresh", action="store_true",
+                        help="play the fresh validation sets FRESH_SETS instead of --scenarios/--episodes/--seed")
+    parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters the methods play with")
+    parser.add_argument("--variants", type=variant_indices, default=None,
+                        help="comma-separated indices of the distribution's variants to draw from (default: all)")
+    parser.add_argument("--per-scenario", type=Path, default=None,
+                        help="also print each scenario's figures and write every episode's row to this CSV "
+                             "(with --fresh: one CSV per set, _SEED added to the name)")
+    args = parser.parse_args()
+    if args.per_scenario is not None and not args.per_scenario.parent.is_dir():
+        parser.error(f"--per-scenario: folder {args.per_scenario.parent} does not exist")
+    sets = FRESH_SETS if args.fresh else (ValidationSet(args.seed, args.scenarios, args.episodes),)
+    try:
+        for vset in sets:
+            if args.fresh:
+                print(f"== seed {vset.seed} {vset.scenarios} x {vset.episodes}")
+            per_scenario = set_csv(args.per_scenario, vset.seed) if args.fresh and args.per_scenario else args.per_scenario
+            report(args, vset, per_scenario)
+    except ConfigError as e:
+        parser.error(str(e))
 
 
 if __name__ == "__main__":

@@ -134,7 +134,22 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     assert [(r["method"], r["scenario"]) for r in written] == [
         ("#0 iql_shared", "scenario0"), ("greedy", "scenario0"), ("#0 iql_shared", "scenario1"), ("greedy", "scenario1")]
     assert "| scenario | structure | heavy | supply | #0 iql_shared | greedy |" in printed
-    monkeypatch.setattr(sys, "argv", [*sys.argv[:-1], str(tmp_path / "missing" / "episodes.csv")])
+    monkeypatch.setattr(validate_checkpoints, "FRESH_SETS", (validate_checkpoints.ValidationSet(3, 2, 1),
+                                                             validate_checkpoints.ValidationSet(5, 1, 1)))
+    monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
+                                      str(run / "checkpoints" / "best.pt"), "--methods", "greedy", "--fresh",
+                                      "--per-scenario", str(out)])
+    validate_checkpoints.main()
+    printed = capsys.readouterr().out
+    assert printed.startswith("== seed 3 2 x 1\n") and "== seed 5 1 x 1\n" in printed
+    untimed = lambda rs: [{k: v for k, v in r.items() if k != "decision_ms"} for r in rs]  # noqa: E731
+    with open(tmp_path / "episodes_3.csv") as fh:  # the first set is the one played above
+        assert untimed(csv.DictReader(fh)) == untimed(written)
+    with open(tmp_path / "episodes_5.csv") as fh:
+        assert [(r["method"], r["scenario"]) for r in csv.DictReader(fh)] == [("#0 iql_shared", "scenario0"), ("greedy", "scenario0")]
+    monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
+                                      str(run / "checkpoints" / "best.pt"), "--methods", "greedy", "--scenarios", "2",
+                                      "--episodes", "1", "--seed", "3", "--per-scenario", str(tmp_path / "missing" / "episodes.csv")])
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
     assert "--per-scenario: folder" in capsys.readouterr().err

@@ -35,11 +35,9 @@ def main() -> None:
 
     vc.make_policy = ensemble
     out = ROOT / "results/generalist/selection/marginal"
-    for seed, scenarios, episodes in ((20000, 8, 5), (30000, 16, 5), (40000, 16, 4)):
-        sys.argv = ["validate_checkpoints.py", "--distribution", "generalist", "--checkpoints", paths[0],
-                    "--scenarios", str(scenarios), "--episodes", str(episodes), "--seed", str(seed),
-                    "--per-scenario", str(out / f"fresh_{label}_{seed}.csv")]
-        vc.main()
+    sys.argv = ["validate_checkpoints.py", "--distribution", "generalist", "--checkpoints", paths[0], "--fresh",
+                "--per-scenario", str(out / f"fresh_{label}.csv")]
+    vc.main()
 
 
 if __name__ == "__main__":

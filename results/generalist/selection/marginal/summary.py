@@ -17,8 +17,11 @@ import numpy as np
 from scipy import stats
 
 HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE.parents[3] / "benchmarks"))
+from validate_checkpoints import FRESH_SETS  # noqa: E402
+
 SHIPPED = HERE.parent / "backlog" / "heavy_shipped.csv"
-SETS = {20000: 8, 30000: 16, 40000: 16}  # fresh set seed -> scenarios
+SETS = {s.seed: s.scenarios for s in FRESH_SETS}  # fresh set seed -> scenarios
 
 
 def rows(path: Path, method: str = "#0 iql") -> list[dict]:
