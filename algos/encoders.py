@@ -36,11 +36,17 @@ ATTENTION_HEADS = 4  # heads of the slot attention; its width (the slot embeddin
 ENCODERS = ("mlp", "slots", "attention")  # algo.encoder: mlp over the flat observation; the other two are SlotQNet
 
 
+def slot_width(num_cells: int) -> int:
+    """The width of the slot embeddings (and of the slot attention) of a network ``num_cells`` wide."""
+    return max(1, num_cells // SLOT_WIDTH_DIVISOR)
+
+
 class SlotAttention(nn.Module):
     """One pre-norm transformer block over the tokens [robot, slot 1..K]: slot embeddings
     ``(..., K, e)`` and the robot's context features ``(..., C)`` -> updated slot embeddings
-    ``(..., K, e)``. Attention is written out (no fused kernel) so that it runs under the vmap of
-    the multi-agent base."""
+    ``(..., K, e)``. Its feed-forward is a torchrl ``MLP`` (tanh, like every network here), and it
+    has no final norm (the pooling and context encoder follow). Attention is written out (no fused
+    kernel) so that it runs under the vmap of the multi-agent base."""
 
     def __init__(self, width: int, n_context: int, heads: int, device: torch.device | str | None = None) -> None:
         super().__init__()
@@ -78,7 +84,7 @@ class SlotQNet(nn.Module):
         self.slot_index = torch.as_tensor(slots, dtype=torch.long, device="cpu")
         self.context_index = torch.as_tensor(context, dtype=torch.long, device="cpu")
         f = self.slot_index.shape[1]
-        d, e = num_cells, max(1, num_cells // SLOT_WIDTH_DIVISOR)
+        d, e = num_cells, slot_width(num_cells)
         self.slot_encoder = MLP(in_features=f, out_features=e, depth=1, num_cells=e, activate_last_layer=True, device=device)
         self.attention = SlotAttention(e, len(context), ATTENTION_HEADS, device=device) if attention else None
         self.context_encoder = MLP(in_features=len(context) + 2 * e, out_features=d, depth=depth, num_cells=d,

@@ -31,7 +31,7 @@ from ..envs.keys import (AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AG
                          AGENT_REWARD, AGENT_TERMINATED, GROUP, event_key)
 from ..envs.schema import ConfigError, param
 from .collection import EGreedy, collection_policy
-from .encoders import ENCODERS, MultiAgentSlotNet
+from .encoders import ATTENTION_HEADS, ENCODERS, MultiAgentSlotNet, slot_width
 from .learner import EnvDims, Learner, TrainingError
 from .replay import CompactTensorStorage
 from .returns import UNITS, multi_step
@@ -91,6 +91,10 @@ def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
     if cfg.encoder != "mlp":
         if not dims.slots:
             raise ConfigError(f"algo.encoder: '{cfg.encoder}' needs the task slots in the observation (env.obs.use_task: true)")
+        if cfg.encoder == "attention" and slot_width(cfg.num_cells) % ATTENTION_HEADS:
+            raise ConfigError(f"algo.num_cells: {cfg.num_cells} gives slot embeddings {slot_width(cfg.num_cells)} wide, which "
+                              f"the {ATTENTION_HEADS} attention heads of algo.encoder: 'attention' do not divide; allowed: "
+                              f"multiples of {ATTENTION_HEADS * 4}")
         net: MultiAgentNetBase = MultiAgentSlotNet(dims.n_agents, cfg.share_params, dims.slots, dims.context,
                                                     dims.n_actions - len(dims.slots), cfg.num_cells, cfg.depth,
                                                     attention=cfg.encoder == "attention")

@@ -167,9 +167,9 @@ def main() -> None:
     parser.add_argument("--distribution", required=True)
     parser.add_argument("--checkpoints", nargs="+", type=Path, required=True)
     parser.add_argument("--methods", default="", help="comma-separated classical methods to compare with")
-    parser.add_argument("--scenarios", type=int, default=8)
-    parser.add_argument("--episodes", type=int, default=5)
-    parser.add_argument("--seed", type=int, default=20_000, help="draws the scenarios and the episode seeds")
+    parser.add_argument("--scenarios", type=int, default=None, help="how many scenarios (default 8)")
+    parser.add_argument("--episodes", type=int, default=None, help="episodes on each (default 5)")
+    parser.add_argument("--seed", type=int, default=None, help="draws the scenarios and the episode seeds (default 20000)")
     parser.add_argument("--fresh", action="store_true",
                         help="play the fresh validation sets FRESH_SETS instead of --scenarios/--episodes/--seed")
     parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters the methods play with")
@@ -181,7 +181,11 @@ def main() -> None:
     args = parser.parse_args()
     if args.per_scenario is not None and not args.per_scenario.parent.is_dir():
         parser.error(f"--per-scenario: folder {args.per_scenario.parent} does not exist")
-    sets = FRESH_SETS if args.fresh else (ValidationSet(args.seed, args.scenarios, args.episodes),)
+    one = (args.seed, args.scenarios, args.episodes)
+    if args.fresh and any(x is not None for x in one):
+        parser.error("--fresh: plays FRESH_SETS; leave out --scenarios, --episodes and --seed")
+    defaults = ValidationSet(20_000, 8, 5)
+    sets = FRESH_SETS if args.fresh else (ValidationSet(*(d if x is None else x for x, d in zip(one, defaults))),)
     try:
         for vset in sets:
             if args.fresh:

@@ -147,6 +147,10 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
         assert untimed(csv.DictReader(fh)) == untimed(written)
     with open(tmp_path / "episodes_5.csv") as fh:
         assert [(r["method"], r["scenario"]) for r in csv.DictReader(fh)] == [("#0 iql_shared", "scenario0"), ("greedy", "scenario0")]
+    monkeypatch.setattr(sys, "argv", [*sys.argv, "--seed", "3"])
+    with pytest.raises(SystemExit):
+        validate_checkpoints.main()
+    assert "--fresh: plays FRESH_SETS; leave out --scenarios, --episodes and --seed" in capsys.readouterr().err
     monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
                                       str(run / "checkpoints" / "best.pt"), "--methods", "greedy", "--scenarios", "2",
                                       "--episodes", "1", "--seed", "3", "--per-scenario", str(tmp_path / "missing" / "episodes.csv")])

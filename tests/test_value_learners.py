@@ -143,6 +143,10 @@ def test_attention_needs_a_width_its_heads_divide():
 
     with pytest.raises(ValueError, match="width 6 is not a multiple of heads 4"):
         SlotAttention(6, 2, 4)
+    dims = EnvDims(2, 7, 5, 3, slots=((0, 1), (2, 3)), context=(4, 5, 6))
+    with pytest.raises(ConfigError, match="algo.num_cells: 24 gives slot embeddings 6 wide"):
+        build_qnet(algorithm_config("iql", {"encoder": "attention", "num_cells": 24}), dims)
+    assert build_qnet(algorithm_config("iql", {"encoder": "attention", "num_cells": 32}), dims) is not None
 
 
 @pytest.mark.parametrize("encoder", ["slots", "attention"])

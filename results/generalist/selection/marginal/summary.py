@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-HERE = Path(__file__).parent
+HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[3] / "benchmarks"))
 from validate_checkpoints import FRESH_SETS  # noqa: E402
 
@@ -65,7 +65,7 @@ def cell_text(scores: list[float]) -> str:
 def compare(cell_a: list[str], cell_b: list[str]) -> None:
     print("| set | A (runs) | B (runs) | A − B [paired t 95% over scenarios] | Welch p over runs |")
     print("|---|---|---|---|---|")
-    for name, load in (("heavy", heavy_rows), ("fresh 40", fresh_rows)):
+    for name, load in (("heavy", heavy_rows), (f"fresh {sum(SETS.values())}", fresh_rows)):
         per_a = [per_scenario(load(label)) for label in cell_a]
         per_b = [per_scenario(load(label)) for label in cell_b]
         if not all(per_a + per_b):
@@ -83,8 +83,9 @@ def compare(cell_a: list[str], cell_b: list[str]) -> None:
 
 def main(labels: list[str]) -> None:
     look = per_scenario(rows(SHIPPED, "lookahead"))
-    print("| run | heavy | − lookahead [t 95%] | finished | EC (kJ) | fresh 20000 | 30000 | 40000 | fresh weighted |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| run | heavy | − lookahead [t 95%] | finished | EC (kJ) | " + " | ".join(f"fresh {s}" for s in SETS)
+          + " | fresh weighted |")
+    print("|---" * (6 + len(SETS)) + "|")
     for label in labels:
         cells = [label]
         rs = heavy_rows(label)
