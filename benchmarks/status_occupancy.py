@@ -2,9 +2,10 @@
 
 Plays ``--episodes`` harness episodes (the seeds of ``eval.seed`` 0) of each method on each chosen
 scenario of a suite, with the suite's parameters (and a learned method's checkpoint and its
-observation settings), and prints per method the mean TCT, the recharges chosen per episode and
-the share of robot time spent in every status (``codes.STATUS_NAMES``). It explains a TCT gap,
-e.g. a learned agent that recharges more often than the planners.
+observation settings), and prints per method the mean TCT, the recharges chosen per episode, the
+mean battery charge (share of capacity) at which they were chosen, and the share of robot time
+spent in every status (``codes.STATUS_NAMES``). It explains a TCT gap, e.g. a learned agent that
+recharges more often, and earlier, than the planners.
 
     python benchmarks/status_occupancy.py --suite allocation --scenarios heightmap,u_shape \
         --methods iql,lookahead --checkpoint results/generalist/iql/checkpoints/best.pt [--episodes 4]
@@ -28,9 +29,10 @@ from arl.train import read_checkpoint
 
 
 def occupancy(site: SiteConfig, policy: Policy, episodes: int) -> dict:
-    """Mean TCT, recharge choices per episode and status shares of ``policy`` on ``site``."""
+    """Mean TCT, recharge choices per episode, the mean battery share at those choices (NaN
+    without any) and status shares of ``policy`` on ``site``."""
     share = np.zeros(len(STATUS_NAMES))
-    recharges, tct = 0, []
+    levels, tct = [], []
     for seed in episode_seeds(0, episodes):
         core = EnvCore(site)
         tr = core.reset(seed)
@@ -38,13 +40,16 @@ def occupancy(site: SiteConfig, policy: Policy, episodes: int) -> dict:
         while not (tr.terminated or tr.truncated):
             ctx = decision_context(core.site, tr, policy.needs_errands)
             actions = policy.act(ctx)
-            recharges += int((actions[ctx.needs_decision] == ctx.actions.recharge).sum())
-            status, start = core.site.state.status.copy(), core.site.time
+            state = core.site.state
+            chose = ctx.needs_decision & (actions == ctx.actions.recharge)
+            levels.extend(state.battery[chose] / state.battery_capacity[chose])
+            status, start = state.status.copy(), core.site.time
             tr = core.step(actions)
             np.add.at(share, status, core.site.time - start)
         tct.append(core.site.time)
     share /= share.sum()
-    return {"tct": float(np.mean(tct)), "recharges_per_episode": recharges / episodes,
+    return {"tct": float(np.mean(tct)), "recharges_per_episode": len(levels) / episodes,
+            "battery_at_recharge": float(np.mean(levels)) if levels else float("nan"),
             "status_share": {STATUS_NAMES[i]: round(float(v), 4) for i, v in enumerate(share) if v > 0}}
 
 
@@ -64,7 +69,8 @@ def main() -> None:
         for method in args.methods.split(","):
             policy = make_policy(method, suite.params.get(method, {}), args.checkpoint, sites[name])
             out[f"{name}/{method}"] = row = occupancy(sites[name], policy, args.episodes)
-            print(f"{name} {method}: TCT {row['tct']:.1f} s, {row['recharges_per_episode']:.2f} recharges per episode, "
+            print(f"{name} {method}: TCT {row['tct']:.1f} s, {row['recharges_per_episode']:.2f} recharges per episode "
+                  f"at {100 * row['battery_at_recharge']:.0f}% battery on average, "
                   f"{row['status_share']}", flush=True)
     print(json.dumps(out))
 

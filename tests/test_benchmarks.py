@@ -87,6 +87,9 @@ def test_status_occupancy_runs_on_the_smoke_suite(tmp_path):
     rows = json.loads(res.stdout.strip().splitlines()[-1])
     assert set(rows) == {"small/greedy", "small/ptq"}
     assert abs(sum(rows["small/greedy"]["status_share"].values()) - 1) < 1e-3
+    for row in rows.values():  # NaN only where no recharge was chosen
+        assert (row["recharges_per_episode"] == 0) == (row["battery_at_recharge"] != row["battery_at_recharge"])
+        assert row["recharges_per_episode"] == 0 or 0 <= row["battery_at_recharge"] <= 1
 
 
 def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, monkeypatch, capsys):
