@@ -31,7 +31,7 @@ from ..envs.keys import (AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AG
                          AGENT_REWARD, AGENT_TERMINATED, GROUP, event_key)
 from ..envs.schema import ConfigError, param
 from .collection import EGreedy, collection_policy
-from .encoders import ATTENTION_HEADS, ENCODERS, MultiAgentSlotNet, slot_width
+from .encoders import ATTENTION_HEADS, ENCODERS, SLOT_WIDTH_DIVISOR, MultiAgentSlotNet, slot_width
 from .learner import EnvDims, Learner, TrainingError
 from .replay import CompactTensorStorage
 from .returns import UNITS, multi_step
@@ -94,7 +94,7 @@ def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
         if cfg.encoder == "attention" and slot_width(cfg.num_cells) % ATTENTION_HEADS:
             raise ConfigError(f"algo.num_cells: {cfg.num_cells} gives slot embeddings {slot_width(cfg.num_cells)} wide, which "
                               f"the {ATTENTION_HEADS} attention heads of algo.encoder: 'attention' do not divide; allowed: "
-                              f"multiples of {ATTENTION_HEADS * 4}")
+                              f"multiples of {ATTENTION_HEADS * SLOT_WIDTH_DIVISOR}")
         net: MultiAgentNetBase = MultiAgentSlotNet(dims.n_agents, cfg.share_params, dims.slots, dims.context,
                                                     dims.n_actions - len(dims.slots), cfg.num_cells, cfg.depth,
                                                     attention=cfg.encoder == "attention")

@@ -55,6 +55,7 @@ class ValidationSet(NamedTuple):
 # the generalists' fresh validation scenarios (results/generalist/selection/): seeds that no run
 # validates on during training (train.eval_seed) and that never draw the test split
 FRESH_SETS = (ValidationSet(20_000, 8, 5), ValidationSet(30_000, 16, 5), ValidationSet(40_000, 16, 4))
+DEFAULT_SET = ValidationSet(20_000, 8, 5)  # what --seed, --scenarios and --episodes default to
 
 
 class Validation(NamedTuple):
@@ -167,9 +168,10 @@ def main() -> None:
     parser.add_argument("--distribution", required=True)
     parser.add_argument("--checkpoints", nargs="+", type=Path, required=True)
     parser.add_argument("--methods", default="", help="comma-separated classical methods to compare with")
-    parser.add_argument("--scenarios", type=int, default=None, help="how many scenarios (default 8)")
-    parser.add_argument("--episodes", type=int, default=None, help="episodes on each (default 5)")
-    parser.add_argument("--seed", type=int, default=None, help="draws the scenarios and the episode seeds (default 20000)")
+    parser.add_argument("--scenarios", type=int, default=None, help=f"how many scenarios (default {DEFAULT_SET.scenarios})")
+    parser.add_argument("--episodes", type=int, default=None, help=f"episodes on each (default {DEFAULT_SET.episodes})")
+    parser.add_argument("--seed", type=int, default=None,
+                        help=f"draws the scenarios and the episode seeds (default {DEFAULT_SET.seed})")
     parser.add_argument("--fresh", action="store_true",
                         help="play the fresh validation sets FRESH_SETS instead of --scenarios/--episodes/--seed")
     parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters the methods play with")
@@ -181,11 +183,10 @@ def main() -> None:
     args = parser.parse_args()
     if args.per_scenario is not None and not args.per_scenario.parent.is_dir():
         parser.error(f"--per-scenario: folder {args.per_scenario.parent} does not exist")
-    one = (args.seed, args.scenarios, args.episodes)
-    if args.fresh and any(x is not None for x in one):
+    given = {k: v for k, v in (("seed", args.seed), ("scenarios", args.scenarios), ("episodes", args.episodes)) if v is not None}
+    if args.fresh and given:
         parser.error("--fresh: plays FRESH_SETS; leave out --scenarios, --episodes and --seed")
-    defaults = ValidationSet(20_000, 8, 5)
-    sets = FRESH_SETS if args.fresh else (ValidationSet(*(d if x is None else x for x, d in zip(one, defaults))),)
+    sets = FRESH_SETS if args.fresh else (DEFAULT_SET._replace(**given),)
     try:
         for vset in sets:
             if args.fresh:
