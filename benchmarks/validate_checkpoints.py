@@ -13,17 +13,22 @@ where a learner loses to the classical methods, on which kinds of scenario. With
 4,5`` it draws from only those variants of the distribution (a validation set of one kind of
 scenario, such as heterogeneous fleets). ``--fresh`` plays the generalists' fresh validation sets
 (:data:`FRESH_SETS`, 40 scenarios in three sets) in turn instead of one set, each set's episodes
-into ``PATH``'s name with ``_SEED`` added.
+into ``PATH``'s name with ``_SEED`` added. ``--select OUT`` copies the checkpoint with the lowest
+mean normalized censored TCT on the set to ``OUT``: model selection among a run's kept policies
+(``train.keep_evaluated``) on a set other than the fresh ones, which stay for the decision.
 
     python benchmarks/validate_checkpoints.py --distribution generalist_teams \\
         --checkpoints runs/a/checkpoints/best.pt runs/b/checkpoints/best.pt --methods greedy,lookahead
     python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints best.pt --fresh \\
         --per-scenario results/generalist/selection/marginal/fresh_LABEL.csv
+    python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints RUN/checkpoints/eval_*.pt \\
+        --scenarios 48 --episodes 1 --seed 50000 --select RUN/checkpoints/selected.pt
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 from pathlib import Path
 from typing import NamedTuple, Sequence
 
@@ -140,9 +145,9 @@ def set_csv(path: Path, seed: int) -> Path:
     return path.with_name(f"{path.stem}_{seed}{path.suffix}")
 
 
-def report(args: argparse.Namespace, vset: ValidationSet, per_scenario: Path | None) -> None:
+def report(args: argparse.Namespace, vset: ValidationSet, per_scenario: Path | None) -> list[dict]:
     """Plays one validation set and prints its table (and with ``per_scenario`` its scenarios,
-    writing the episodes there)."""
+    writing the episodes there); returns its aggregate rows."""
     methods = [m for m in args.methods.split(",") if m]
     sites, rows, episodes = validate(args.distribution, args.checkpoints, methods, vset.scenarios, vset.episodes,
                                      vset.seed, args.params_suite, args.variants)
@@ -161,6 +166,16 @@ def report(args: argparse.Namespace, vset: ValidationSet, per_scenario: Path | N
         write_csv(per_scenario, episodes)
         print("\nPer scenario: mean normalized censored TCT (episodes finished of played)\n")
         print(per_scenario_table(episodes))
+    return rows
+
+
+def select(checkpoints: list[Path], rows: list[dict], out: Path) -> Path:
+    """Copies the checkpoint whose aggregate row (labelled ``#i ALGO`` by :func:`validate`) has
+    the lowest mean normalized censored TCT to ``out``; returns the chosen checkpoint."""
+    scores = {r["method"].split()[0]: r["tct_norm_mean"] for r in rows if r["method"].startswith("#")}
+    best = min(range(len(checkpoints)), key=lambda i: scores[f"#{i}"])
+    shutil.copyfile(checkpoints[best], out)
+    return checkpoints[best]
 
 
 def main() -> None:
@@ -180,21 +195,30 @@ def main() -> None:
     parser.add_argument("--per-scenario", type=Path, default=None,
                         help="also print each scenario's figures and write every episode's row to this CSV "
                              "(with --fresh: one CSV per set, _SEED added to the name)")
+    parser.add_argument("--select", type=Path, default=None,
+                        help="copy the checkpoint with the lowest mean normalized censored TCT to this new file")
     args = parser.parse_args()
     if args.per_scenario is not None and not args.per_scenario.parent.is_dir():
         parser.error(f"--per-scenario: folder {args.per_scenario.parent} does not exist")
     given = {k: v for k, v in (("seed", args.seed), ("scenarios", args.scenarios), ("episodes", args.episodes)) if v is not None}
     if args.fresh and given:
         parser.error("--fresh: plays FRESH_SETS; leave out --scenarios, --episodes and --seed")
+    if args.select is not None and args.fresh:
+        parser.error("--select: chooses on one set; the fresh sets are kept for the decision, leave out --fresh")
+    if args.select is not None and (args.select.exists() or not args.select.parent.is_dir()):
+        parser.error(f"--select: {args.select} exists or its folder does not; give a new file in an existing folder")
     sets = FRESH_SETS if args.fresh else (DEFAULT_SET._replace(**given),)
     try:
         for vset in sets:
             if args.fresh:
                 print(f"== seed {vset.seed} {vset.scenarios} x {vset.episodes}")
             per_scenario = set_csv(args.per_scenario, vset.seed) if args.fresh and args.per_scenario else args.per_scenario
-            report(args, vset, per_scenario)
+            rows = report(args, vset, per_scenario)
     except ConfigError as e:
         parser.error(str(e))
+    if args.select is not None:
+        chosen = select(args.checkpoints, rows, args.select)
+        print(f"\nselected {chosen} -> {args.select}")
 
 
 if __name__ == "__main__":

@@ -137,6 +137,19 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     assert [(r["method"], r["scenario"]) for r in written] == [
         ("#0 iql_shared", "scenario0"), ("greedy", "scenario0"), ("#0 iql_shared", "scenario1"), ("greedy", "scenario1")]
     assert "| scenario | structure | heavy | supply | #0 iql_shared | greedy |" in printed
+    best, chosen = run / "checkpoints" / "best.pt", tmp_path / "selected.pt"
+    monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
+                                      str(best), "--scenarios", "1", "--episodes", "1", "--seed", "3", "--select", str(chosen)])
+    validate_checkpoints.main()
+    assert chosen.read_bytes() == best.read_bytes() and f"selected {best} -> {chosen}" in capsys.readouterr().out
+    with pytest.raises(SystemExit):  # an existing file is never overwritten
+        validate_checkpoints.main()
+    assert "--select: " in capsys.readouterr().err and chosen.read_bytes() == best.read_bytes()
+    monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
+                                      str(best), "--fresh", "--select", str(tmp_path / "other.pt")])
+    with pytest.raises(SystemExit):
+        validate_checkpoints.main()
+    assert "leave out --fresh" in capsys.readouterr().err and not (tmp_path / "other.pt").exists()
     monkeypatch.setattr(validate_checkpoints, "FRESH_SETS", (validate_checkpoints.ValidationSet(3, 2, 1),
                                                              validate_checkpoints.ValidationSet(5, 1, 1)))
     monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
@@ -170,6 +183,18 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
     assert "variants: distinct indices into the" in capsys.readouterr().err
+
+
+def test_select_copies_the_checkpoint_with_the_lowest_mean(tmp_path):
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from validate_checkpoints import select
+
+    paths = [tmp_path / "a.pt", tmp_path / "b.pt", tmp_path / "c.pt"]
+    for i, path in enumerate(paths):
+        path.write_bytes(bytes([i]))
+    rows = [{"method": "#0 iql", "tct_norm_mean": 2.0}, {"method": "#1 iql", "tct_norm_mean": 1.5},
+            {"method": "#2 iql", "tct_norm_mean": 1.7}, {"method": "greedy", "tct_norm_mean": 1.0}]  # classical rows never chosen
+    assert select(paths, rows, tmp_path / "out.pt") == paths[1] and (tmp_path / "out.pt").read_bytes() == bytes([1])
 
 
 def test_trace_episode_follows_the_heavy_carriers(monkeypatch, capsys):
