@@ -19,9 +19,10 @@ from arl.train import Interrupted, Trainer, TrainConfig, TrainingError, read_che
 PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
 
 
-def trainer(run_dir, iterations=4, share=False, checkpoint_every=2, time_budget=0.0, keep_evaluated=False, **algo):
+def trainer(run_dir, iterations=4, share=False, checkpoint_every=2, time_budget=0.0, keep_evaluated=False, eval_episodes=1,
+            **algo):
     cfg = IQLConfig(share_params=share, eps_frames=500, batch_size=32, updates_per_batch=2, num_cells=32, **algo)
-    train = TrainConfig(n_envs=2, steps_per_env=8, iterations=iterations, eval_every=2, eval_episodes=1,
+    train = TrainConfig(n_envs=2, steps_per_env=8, iterations=iterations, eval_every=2, eval_episodes=eval_episodes,
                         checkpoint_every=checkpoint_every, time_budget=time_budget, keep_evaluated=keep_evaluated,
                         progress=False)
     return Trainer(load_scenario("site_small"), "iql_shared" if share else "iql", cfg, PAPER, train, run_dir, loggers=[])
@@ -104,6 +105,13 @@ def test_keep_evaluated_keeps_every_evaluated_policy_and_changes_nothing_else(tm
     for key, value in best["policy"].items():
         assert torch.equal(value, chosen["policy"][key]), key
     assert make_policy("iql", {}, files[0], load_scenario("site_small")).learns
+
+
+def test_the_evaluations_do_not_change_the_training(tmp_path, uninterrupted):
+    """How a run is validated (here 3 episodes instead of 1) changes what it selects, never what it learns."""
+    longer = trainer(tmp_path, eval_episodes=3)
+    longer.train()
+    assert_same_final_state(uninterrupted, longer, same_evaluations=False)
 
 
 def test_checkpoint_round_trip(tmp_path):
