@@ -120,17 +120,33 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
     return Suite(str(data.get("name", label)), str(data.get("doc", "")), tuple(scenarios), params)
 
 
+def _interval(boot: np.ndarray, undefined: bool) -> tuple[float, float]:
+    """The percentile 95% interval of bootstrap draws; NaN when it is ``undefined``."""
+    if undefined:
+        return float("nan"), float("nan")
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    return float(lo), float(hi)
+
+
+def interval(lo: float, hi: float, spec: str = ".3f") -> str:
+    """``[lo, hi]`` formatted with ``spec``, or ``[n/a]`` for an undefined (NaN) interval."""
+    return "[n/a]" if np.isnan(lo) or np.isnan(hi) else f"[{lo:{spec}}, {hi:{spec}}]"
+
+
 def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT, seed: int = 0) -> list[dict]:
     """Per method (in the order of the first scenario): mean normalized TCT over scenarios with
     its stratified bootstrap 95% CI, mean EC (kJ) with the same CI, SR (%), its normalized TCT per
     scenario and, when a classical method took part, its difference in normalized TCT to the best
     classical one on the aggregate, with the paired bootstrap 95% CI of that difference. Every
-    scenario must hold the same methods."""
+    scenario must hold the same methods. The CIs are NaN where a scenario has a single episode: the
+    bootstrap resamples episodes within each scenario, and one episode has no spread to resample,
+    so the interval would have zero width and read as certainty."""
     scenarios = list(results)
     methods = [e.method for e in results[scenarios[0]]]
     for s in scenarios:
         if [e.method for e in results[s]] != methods:
             raise ValueError(f"scenario {s!r}: methods {[e.method for e in results[s]]} differ from {methods}")
+    single = min(len(results[s][0].rows) for s in scenarios) < 2
     rng = np.random.default_rng(seed)
     draws = {s: rng.integers(len(results[s][0].rows), size=(n_boot, len(results[s][0].rows))) for s in scenarios}
     out, boots = [], {}
@@ -142,7 +158,7 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
         for key, values in per.items():
             boot = np.mean([values[s][draws[s]].mean(axis=1) for s in scenarios], axis=0)
             boots[method, key] = boot
-            lo, hi = np.percentile(boot, [2.5, 97.5])
+            lo, hi = _interval(boot, single)
             row.update({f"{key}_mean": float(np.mean([values[s].mean() for s in scenarios])),
                         f"{key}_ci_lo": float(lo), f"{key}_ci_hi": float(hi)})
         row["sr"] = float(np.mean([100 * np.mean([r["success"] for r in results[s][i].rows]) for s in scenarios]))
@@ -152,8 +168,7 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
     if classical:  # paired: every method played the same episodes, and the draws are shared
         best = min(classical, key=lambda r: r["tct_norm_mean"])["method"]
         for row in out:
-            diff = boots[row["method"], "tct_norm"] - boots[best, "tct_norm"]
-            lo, hi = np.percentile(diff, [2.5, 97.5])
+            lo, hi = _interval(boots[row["method"], "tct_norm"] - boots[best, "tct_norm"], single)
             row.update({"vs_best_classical": best, "vs_best_mean": row["tct_norm_mean"] - out[methods.index(best)]["tct_norm_mean"],
                         "vs_best_ci_lo": float(lo), "vs_best_ci_hi": float(hi)})
     return out
@@ -197,9 +212,9 @@ def suite_table(suite: Suite, results: Mapping[str, Sequence[Evaluation]], rows:
               + " | ".join(names) + " |", "|---" * (5 + len(names)) + "|"]
     for r in rows:
         per = " | ".join(f"{r['tct_norm_by_scenario'][s]:.3f}" for s in names)
-        diff = f"{r['vs_best_mean']:+.3f} [{r['vs_best_ci_lo']:+.3f}, {r['vs_best_ci_hi']:+.3f}]" if best else "n/a"
-        lines.append(f"| {r['method']} | {r['tct_norm_mean']:.3f} [{r['tct_norm_ci_lo']:.3f}, {r['tct_norm_ci_hi']:.3f}] "
-                     f"| {diff} | {r['ec_mean']:.1f} [{r['ec_ci_lo']:.1f}, {r['ec_ci_hi']:.1f}] | {r['sr']:.1f} | {per} |")
+        diff = f"{r['vs_best_mean']:+.3f} {interval(r['vs_best_ci_lo'], r['vs_best_ci_hi'], '+.3f')}" if best else "n/a"
+        lines.append(f"| {r['method']} | {r['tct_norm_mean']:.3f} {interval(r['tct_norm_ci_lo'], r['tct_norm_ci_hi'])} "
+                     f"| {diff} | {r['ec_mean']:.1f} {interval(r['ec_ci_lo'], r['ec_ci_hi'], '.1f')} | {r['sr']:.1f} | {per} |")
     return "\n".join(lines)
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from arl.evaluation import Evaluation
-from arl.suite import CLASSICAL, aggregate, read_suite
+from arl.suite import CLASSICAL, aggregate, interval, read_suite
 
 REFERENCE = ("ptq", *CLASSICAL)  # the methods a learned one is measured against
 
@@ -73,9 +73,9 @@ def gap_table(folder: Path, method: str, classical: Path | None = None) -> str:
                      f"| {100 * gap:+.1f}% | {100 * under:.1f}% |")
     agg = aggregate(results)[0]
     lines += ["", f"Aggregate over {agg['scenarios']} scenarios: {agg['tct_norm_mean']:.3f} "
-              f"[{agg['tct_norm_ci_lo']:.3f}, {agg['tct_norm_ci_hi']:.3f}]; minus {agg['vs_best_classical']} "
+              f"{interval(agg['tct_norm_ci_lo'], agg['tct_norm_ci_hi'])}; minus {agg['vs_best_classical']} "
               f"(the best classical method on the aggregate): {agg['vs_best_mean']:+.3f} "
-              f"[{agg['vs_best_ci_lo']:+.3f}, {agg['vs_best_ci_hi']:+.3f}] (paired 95% CI).",
+              f"{interval(agg['vs_best_ci_lo'], agg['vs_best_ci_hi'], '+.3f')} (paired 95% CI).",
               f"Goal: below the best classical beyond the CI: {'met' if agg['vs_best_ci_hi'] < 0 else 'not met'}; "
               f"on average {100 * np.mean(below):.1f}% below PTQ (goal 15%): {'met' if np.mean(below) >= 0.15 else 'not met'}; "
               f"worst scenario {100 * max(gaps):+.1f}% against the best classical (goal at most +5%): "

@@ -38,7 +38,7 @@ from arl.envs.config import ConfigError, SiteConfig, load_scenario
 from arl.envs.scenarios import load_scenario_distribution
 from arl.evaluation import Evaluation, evaluate, write_csv
 from arl.registry import make_policy
-from arl.suite import aggregate, load_suite
+from arl.suite import aggregate, interval, load_suite
 from arl.train import read_checkpoint
 
 
@@ -158,10 +158,10 @@ def report(args: argparse.Namespace, vset: ValidationSet, per_scenario: Path | N
     print("| method | norm. censored TCT [95% CI] | − best classical [paired 95% CI] | EC (kJ) [95% CI] | SR (%) |")
     print("|---|---|---|---|---|")
     for r in rows:
-        vs = (f"{r['vs_best_mean']:+.3f} [{r['vs_best_ci_lo']:+.3f}, {r['vs_best_ci_hi']:+.3f}] ({r['vs_best_classical']})"
+        vs = (f"{r['vs_best_mean']:+.3f} {interval(r['vs_best_ci_lo'], r['vs_best_ci_hi'], '+.3f')} ({r['vs_best_classical']})"
               if "vs_best_mean" in r else "")
-        print(f"| {r['method']} | {r['tct_norm_mean']:.3f} [{r['tct_norm_ci_lo']:.3f}, {r['tct_norm_ci_hi']:.3f}] | {vs} "
-              f"| {r['ec_mean']:.1f} [{r['ec_ci_lo']:.1f}, {r['ec_ci_hi']:.1f}] | {r['sr']:.1f} |")
+        print(f"| {r['method']} | {r['tct_norm_mean']:.3f} {interval(r['tct_norm_ci_lo'], r['tct_norm_ci_hi'])} | {vs} "
+              f"| {r['ec_mean']:.1f} {interval(r['ec_ci_lo'], r['ec_ci_hi'], '.1f')} | {r['sr']:.1f} |")
     if per_scenario is not None:
         write_csv(per_scenario, episodes)
         print("\nPer scenario: mean normalized censored TCT (episodes finished of played)\n")

@@ -103,7 +103,7 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
 
     sites, rows, episodes = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
     again, rows_again, _ = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
-    assert [s.structure for s in sites] == [s.structure for s in again] and rows == rows_again
+    assert [s.structure for s in sites] == [s.structure for s in again] and repr(rows) == repr(rows_again)  # NaN CIs: one episode each
     assert all(parse_spec(s.structure)[1]["seed"] >= TRAIN_SEEDS[0] for s in sites)  # never the test split
     assert [r["method"] for r in rows] == ["greedy", "ptq"] and all(r["episodes"] == 2 for r in rows)
     assert all(np.isfinite(r["tct_norm_mean"]) and r["tct_norm_mean"] >= 1 for r in rows)

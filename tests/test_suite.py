@@ -126,6 +126,20 @@ def test_aggregate_gives_the_paired_difference_to_the_best_classical_method():
     assert rows["greedy"]["vs_best_mean"] == 0.0 and rows["ptq"]["vs_best_ci_lo"] > 0.3
 
 
+def test_aggregate_gives_no_interval_from_one_episode_per_scenario():
+    results = {"a": [_evaluation("greedy", [150.0]), _evaluation("iql", [140.0])],
+               "b": [_evaluation("greedy", [170.0, 160.0]), _evaluation("iql", [150.0, 190.0])]}
+    rows = {r["method"]: r for r in aggregate(results, n_boot=200)}
+    assert rows["iql"]["tct_norm_mean"] == pytest.approx(np.mean([140.0, 170.0]) / 100)
+    for key in ("tct_norm_ci_lo", "tct_norm_ci_hi", "ec_ci_lo", "ec_ci_hi", "vs_best_ci_lo", "vs_best_ci_hi"):
+        assert np.isnan(rows["iql"][key]), key
+    assert np.isfinite(rows["iql"]["vs_best_mean"])
+    from arl.suite import interval
+
+    assert interval(rows["iql"]["tct_norm_ci_lo"], rows["iql"]["tct_norm_ci_hi"]) == "[n/a]"
+    assert interval(1.0, 2.25, ".1f") == "[1.0, 2.2]" and interval(-0.1, 0.2, "+.2f") == "[-0.10, +0.20]"
+
+
 def test_aggregate_refuses_scenarios_with_other_methods():
     results = {
         "a": [_evaluation("x", [110.0, 130.0]), _evaluation("y", [150.0, 150.0])],
