@@ -139,8 +139,8 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
     scenario and, when a classical method took part, its difference in normalized TCT to the best
     classical one on the aggregate, with the paired bootstrap 95% CI of that difference. Every
     scenario must hold the same methods. The CIs are NaN where a scenario has a single episode: the
-    bootstrap resamples episodes within each scenario, and one episode has no spread to resample,
-    so the interval would have zero width and read as certainty."""
+    bootstrap resamples episodes within each scenario, a scenario with one adds no spread, and the
+    interval would be too narrow (of zero width when every scenario has one) and read as certainty."""
     scenarios = list(results)
     methods = [e.method for e in results[scenarios[0]]]
     for s in scenarios:
@@ -160,7 +160,7 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
             boots[method, key] = boot
             lo, hi = _interval(boot, single)
             row.update({f"{key}_mean": float(np.mean([values[s].mean() for s in scenarios])),
-                        f"{key}_ci_lo": float(lo), f"{key}_ci_hi": float(hi)})
+                        f"{key}_ci_lo": lo, f"{key}_ci_hi": hi})
         row["sr"] = float(np.mean([100 * np.mean([r["success"] for r in results[s][i].rows]) for s in scenarios]))
         row["tct_norm_by_scenario"] = {s: float(per["tct_norm"][s].mean()) for s in scenarios}
         out.append(row)
@@ -170,7 +170,7 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
         for row in out:
             lo, hi = _interval(boots[row["method"], "tct_norm"] - boots[best, "tct_norm"], single)
             row.update({"vs_best_classical": best, "vs_best_mean": row["tct_norm_mean"] - out[methods.index(best)]["tct_norm_mean"],
-                        "vs_best_ci_lo": float(lo), "vs_best_ci_hi": float(hi)})
+                        "vs_best_ci_lo": lo, "vs_best_ci_hi": hi})
     return out
 
 

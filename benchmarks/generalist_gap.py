@@ -72,11 +72,13 @@ def gap_table(folder: Path, method: str, classical: Path | None = None) -> str:
         lines.append(f"| {name} | {value[method]:.3f} | {value[best]:.3f} ({best}) | {value['ptq']:.3f} "
                      f"| {100 * gap:+.1f}% | {100 * under:.1f}% |")
     agg = aggregate(results)[0]
+    beyond = ("undetermined (no CI from one episode per scenario)" if np.isnan(agg["vs_best_ci_hi"])
+              else "met" if agg["vs_best_ci_hi"] < 0 else "not met")
     lines += ["", f"Aggregate over {agg['scenarios']} scenarios: {agg['tct_norm_mean']:.3f} "
               f"{interval(agg['tct_norm_ci_lo'], agg['tct_norm_ci_hi'])}; minus {agg['vs_best_classical']} "
               f"(the best classical method on the aggregate): {agg['vs_best_mean']:+.3f} "
               f"{interval(agg['vs_best_ci_lo'], agg['vs_best_ci_hi'], '+.3f')} (paired 95% CI).",
-              f"Goal: below the best classical beyond the CI: {'met' if agg['vs_best_ci_hi'] < 0 else 'not met'}; "
+              f"Goal: below the best classical beyond the CI: {beyond}; "
               f"on average {100 * np.mean(below):.1f}% below PTQ (goal 15%): {'met' if np.mean(below) >= 0.15 else 'not met'}; "
               f"worst scenario {100 * max(gaps):+.1f}% against the best classical (goal at most +5%): "
               f"{'met' if max(gaps) <= 0.05 else 'not met'}."]

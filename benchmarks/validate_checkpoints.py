@@ -171,10 +171,12 @@ def report(args: argparse.Namespace, vset: ValidationSet, per_scenario: Path | N
 
 def select(checkpoints: list[Path], rows: list[dict], out: Path) -> Path:
     """Copies the checkpoint whose aggregate row (labelled ``#i ALGO`` by :func:`validate`) has
-    the lowest mean normalized censored TCT to ``out``; returns the chosen checkpoint."""
+    the lowest mean normalized censored TCT to ``out``, a new file (``FileExistsError`` if there is
+    one: nothing saved is overwritten); returns the chosen checkpoint."""
     scores = {r["method"].split()[0]: r["tct_norm_mean"] for r in rows if r["method"].startswith("#")}
     best = min(range(len(checkpoints)), key=lambda i: scores[f"#{i}"])
-    shutil.copyfile(checkpoints[best], out)
+    with open(checkpoints[best], "rb") as src, open(out, "xb") as dst:
+        shutil.copyfileobj(src, dst)
     return checkpoints[best]
 
 
@@ -205,20 +207,25 @@ def main() -> None:
         parser.error("--fresh: plays FRESH_SETS; leave out --scenarios, --episodes and --seed")
     if args.select is not None and args.fresh:
         parser.error("--select: chooses on one set; the fresh sets are kept for the decision, leave out --fresh")
-    if args.select is not None and (args.select.exists() or not args.select.parent.is_dir()):
-        parser.error(f"--select: {args.select} exists or its folder does not; give a new file in an existing folder")
+    if args.select is not None and args.select.exists():
+        parser.error(f"--select: {args.select} exists; give a new file")
+    if args.select is not None and not args.select.parent.is_dir():
+        parser.error(f"--select: folder {args.select.parent} does not exist")
     sets = FRESH_SETS if args.fresh else (DEFAULT_SET._replace(**given),)
     try:
+        played = []
         for vset in sets:
             if args.fresh:
                 print(f"== seed {vset.seed} {vset.scenarios} x {vset.episodes}")
             per_scenario = set_csv(args.per_scenario, vset.seed) if args.fresh and args.per_scenario else args.per_scenario
-            rows = report(args, vset, per_scenario)
+            played.append(report(args, vset, per_scenario))
+        if args.select is not None:
+            chosen = select(args.checkpoints, played[-1], args.select)
+            print(f"\nselected {chosen} -> {args.select}")
     except ConfigError as e:
         parser.error(str(e))
-    if args.select is not None:
-        chosen = select(args.checkpoints, rows, args.select)
-        print(f"\nselected {chosen} -> {args.select}")
+    except FileExistsError:
+        parser.error(f"--select: {args.select} appeared while the set was played; kept as it is, nothing copied")
 
 
 if __name__ == "__main__":

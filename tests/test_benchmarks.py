@@ -103,7 +103,8 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
 
     sites, rows, episodes = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
     again, rows_again, _ = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
-    assert [s.structure for s in sites] == [s.structure for s in again] and repr(rows) == repr(rows_again)  # NaN CIs: one episode each
+    assert [s.structure for s in sites] == [s.structure for s in again]
+    np.testing.assert_equal(rows, rows_again)  # NaN CIs (one episode each) count as equal
     assert all(parse_spec(s.structure)[1]["seed"] >= TRAIN_SEEDS[0] for s in sites)  # never the test split
     assert [r["method"] for r in rows] == ["greedy", "ptq"] and all(r["episodes"] == 2 for r in rows)
     assert all(np.isfinite(r["tct_norm_mean"]) and r["tct_norm_mean"] >= 1 for r in rows)
@@ -150,6 +151,10 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
     assert "leave out --fresh" in capsys.readouterr().err and not (tmp_path / "other.pt").exists()
+    monkeypatch.setattr(sys, "argv", [*sys.argv[:-3], "--select", str(tmp_path / "missing" / "other.pt")])
+    with pytest.raises(SystemExit):
+        validate_checkpoints.main()
+    assert "--select: folder" in capsys.readouterr().err
     monkeypatch.setattr(validate_checkpoints, "FRESH_SETS", (validate_checkpoints.ValidationSet(3, 2, 1),
                                                              validate_checkpoints.ValidationSet(5, 1, 1)))
     monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
@@ -195,6 +200,14 @@ def test_select_copies_the_checkpoint_with_the_lowest_mean(tmp_path):
     rows = [{"method": "#0 iql", "tct_norm_mean": 2.0}, {"method": "#1 iql", "tct_norm_mean": 1.5},
             {"method": "#2 iql", "tct_norm_mean": 1.7}, {"method": "greedy", "tct_norm_mean": 1.0}]  # classical rows never chosen
     assert select(paths, rows, tmp_path / "out.pt") == paths[1] and (tmp_path / "out.pt").read_bytes() == bytes([1])
+    with pytest.raises(FileExistsError):  # never over a file that is there
+        select(paths, rows, tmp_path / "out.pt")
+    assert (tmp_path / "out.pt").read_bytes() == bytes([1])
+    many = [tmp_path / f"{i}.pt" for i in range(11)]
+    for i, path in enumerate(many):
+        path.write_bytes(bytes([i]))
+    rows = [{"method": f"#{i} iql", "tct_norm_mean": 2.0 - (i == 10)} for i in range(11)]  # #10, not #1
+    assert select(many, rows, tmp_path / "ten.pt") == many[10]
 
 
 def test_trace_episode_follows_the_heavy_carriers(monkeypatch, capsys):

@@ -108,9 +108,28 @@ def test_keep_evaluated_keeps_every_evaluated_policy_and_changes_nothing_else(tm
 
 
 def test_the_evaluations_do_not_change_the_training(tmp_path, uninterrupted):
-    """How a run is validated (here 3 episodes instead of 1) changes what it selects, never what it learns."""
+    """How a run is validated (here 3 episodes instead of 1) changes what it selects, never what it
+    learns: an evaluation leaves every random stream the training draws from as it found it."""
+    import random
+
     longer = trainer(tmp_path, eval_episodes=3)
+    evaluate, calls = longer.evaluate, []
+
+    def streams():
+        _, keys, *position = np.random.get_state()
+        return torch.get_rng_state(), keys, position, random.getstate()
+
+    def untouched(*args, **kwargs):
+        before = streams()
+        out = evaluate(*args, **kwargs)
+        after = streams()
+        assert torch.equal(before[0], after[0]) and np.array_equal(before[1], after[1]) and before[2:] == after[2:]
+        calls.append(out)
+        return out
+
+    longer.evaluate = untouched
     longer.train()
+    assert len(calls) == 2
     assert_same_final_state(uninterrupted, longer, same_evaluations=False)
 
 
