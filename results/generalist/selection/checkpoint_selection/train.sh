@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # selection study: the shipped recipe (encoder=slots), 360 iterations (460,800 frames), every evaluated policy kept,
-# training-time validation on 32 scenarios x 1 episode. usage: long.sh SEED [overrides]
+# training-time validation on 32 scenarios x 1 episode. usage: train.sh SEED [overrides]
 S=$1; shift 1
 cd /work/main
 export WANDB_MODE=disabled WANDB_SILENT=true
