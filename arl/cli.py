@@ -50,6 +50,7 @@ from .envs.generators import SPEC_PREFIX
 from .envs.structure import StructureError
 from .evaluation import EvalConfig, evaluate, read_finished, write_results
 from .plots import bar_chart, training_curves
+from .provenance import record_machine
 from .registry import ALGORITHMS, algorithm_config, make_policy
 from .suite import Suite, load_suite, suite_params, write_suite
 from .sweep import Sweep, level_folder, load_sweep, write_sweep
@@ -404,9 +405,11 @@ def _resume_command(job: Job) -> str:
 
 
 def _start_output(job: Job) -> None:
-    """Create the job's output folder and record its resolved ``config.yaml`` there."""
+    """Create the job's output folder and record its resolved ``config.yaml`` there, and the host
+    it runs on (:mod:`arl.provenance`)."""
     job.output.mkdir(parents=True, exist_ok=True)
     (job.output / "config.yaml").write_text(OmegaConf.to_yaml(job.config, resolve=True))
+    record_machine(job.output)
 
 
 def run_train(job: Job) -> None:

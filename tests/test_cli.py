@@ -22,6 +22,19 @@ def test_evaluate_writes_table_metrics_episodes_and_config(tmp_path):
     assert len((out / "episodes.csv").read_text().strip().splitlines()) == 3
     cfg = yaml.safe_load((out / "config.yaml").read_text())
     assert cfg["failures"]["downtime_fraction"] == 0.2 and cfg["algo"]["name"] == "planner"
+    host = [json.loads(line) for line in (out / "machines.jsonl").read_text().splitlines()]
+    assert len(host) == 1 and host[0]["packages"]["torch"] and host[0]["python"].startswith("3.")
+
+
+def test_every_start_appends_its_host(tmp_path):
+    from arl.provenance import SIMD_FLAGS, machine_record, record_machine
+
+    record_machine(tmp_path)
+    record_machine(tmp_path)  # a resumed run keeps the first host's line
+    lines = [json.loads(line) for line in (tmp_path / "machines.jsonl").read_text().splitlines()]
+    assert len(lines) == 2 and set(lines[0]) == {"time", "python", "platform", "cpu", "simd", "packages"}
+    assert set(lines[0]["simd"]) <= set(SIMD_FLAGS) and lines[0]["packages"]["numpy"]
+    assert machine_record()["packages"].keys() == lines[1]["packages"].keys()
 
 
 def test_benchmark_writes_chart_and_render_writes_gif(tmp_path):
