@@ -11,11 +11,12 @@ import csv
 import sys
 from pathlib import Path
 
-import numpy as np
 from scipy import stats
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[3] / "benchmarks"))
+sys.path.insert(0, str(HERE.parent / "marginal"))
+from summary import per_scenario, weighted  # noqa: E402
 from validate_checkpoints import FRESH_SETS  # noqa: E402
 
 PICK = 384_000  # the policy both selections chose for seeds 0 and 1: its fresh score is ../marginal/fresh_select_sS_*
@@ -26,11 +27,8 @@ def episodes(path: Path) -> list[dict]:
 
 
 def mean_over_scenarios(rows: list[dict]) -> float:
-    """Mean over scenarios of each scenario's mean normalized censored TCT."""
-    per: dict[str, list[float]] = {}
-    for r in rows:
-        per.setdefault(r["scenario"], []).append(float(r["tct_censored_normalized"]))
-    return float(np.mean([np.mean(v) for v in per.values()]))
+    """Mean over scenarios of each scenario's mean normalized censored TCT (as ../marginal/summary.py scores a run)."""
+    return weighted(per_scenario(rows))
 
 
 def checkpoint_frames(md: Path) -> list[int]:
