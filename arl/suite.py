@@ -133,22 +133,28 @@ def interval(lo: float, hi: float, spec: str = ".3f") -> str:
     return "[n/a]" if np.isnan(lo) or np.isnan(hi) else f"[{lo:{spec}}, {hi:{spec}}]"
 
 
-def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT, seed: int = 0) -> list[dict]:
+def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT, seed: int = 0,
+              drawn: bool = False) -> list[dict]:
     """Per method (in the order of the first scenario): mean normalized TCT over scenarios with
     its stratified bootstrap 95% CI, mean EC (kJ) with the same CI, SR (%), its normalized TCT per
     scenario and, when a classical method took part, its difference in normalized TCT to the best
     classical one on the aggregate, with the paired bootstrap 95% CI of that difference. Every
     scenario must hold the same methods. The CIs are NaN where a scenario has a single episode: the
     bootstrap resamples episodes within each scenario, a scenario with one adds no spread, and the
-    interval would be too narrow (of zero width when every scenario has one) and read as certainty."""
+    interval would be too narrow (of zero width when every scenario has one) and read as certainty.
+    With ``drawn`` the scenarios are a sample of a distribution (validation sets), not a fixed
+    suite: the bootstrap also resamples the scenarios (two-level: scenarios, then episodes within
+    each), so the CIs cover the spread between scenarios as well and exist with one episode per
+    scenario; they are NaN with fewer than two scenarios."""
     scenarios = list(results)
     methods = [e.method for e in results[scenarios[0]]]
     for s in scenarios:
         if [e.method for e in results[s]] != methods:
             raise ValueError(f"scenario {s!r}: methods {[e.method for e in results[s]]} differ from {methods}")
-    single = min(len(results[s][0].rows) for s in scenarios) < 2
+    undefined = len(scenarios) < 2 if drawn else min(len(results[s][0].rows) for s in scenarios) < 2
     rng = np.random.default_rng(seed)
     draws = {s: rng.integers(len(results[s][0].rows), size=(n_boot, len(results[s][0].rows))) for s in scenarios}
+    picked = rng.integers(len(scenarios), size=(len(scenarios), n_boot)) if drawn else None
     out, boots = [], {}
     for i, method in enumerate(methods):
         per = {"tct_norm": {s: np.asarray(results[s][i].censored_normalized()) for s in scenarios},
@@ -156,9 +162,10 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
         row: dict = {"method": method, "scenarios": len(scenarios),
                      "episodes": sum(len(results[s][i].rows) for s in scenarios)}
         for key, values in per.items():
-            boot = np.mean([values[s][draws[s]].mean(axis=1) for s in scenarios], axis=0)
+            within = np.stack([values[s][draws[s]].mean(axis=1) for s in scenarios])  # (scenarios, n_boot)
+            boot = (within if picked is None else np.take_along_axis(within, picked, axis=0)).mean(axis=0)
             boots[method, key] = boot
-            lo, hi = _interval(boot, single)
+            lo, hi = _interval(boot, undefined)
             row.update({f"{key}_mean": float(np.mean([values[s].mean() for s in scenarios])),
                         f"{key}_ci_lo": lo, f"{key}_ci_hi": hi})
         row["sr"] = float(np.mean([100 * np.mean([r["success"] for r in results[s][i].rows]) for s in scenarios]))
@@ -168,7 +175,7 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
     if classical:  # paired: every method played the same episodes, and the draws are shared
         best = min(classical, key=lambda r: r["tct_norm_mean"])["method"]
         for row in out:
-            lo, hi = _interval(boots[row["method"], "tct_norm"] - boots[best, "tct_norm"], single)
+            lo, hi = _interval(boots[row["method"], "tct_norm"] - boots[best, "tct_norm"], undefined)
             row.update({"vs_best_classical": best, "vs_best_mean": row["tct_norm_mean"] - out[methods.index(best)]["tct_norm_mean"],
                         "vs_best_ci_lo": lo, "vs_best_ci_hi": hi})
     return out

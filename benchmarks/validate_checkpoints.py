@@ -5,8 +5,9 @@ Draws ``--scenarios`` scenarios from the distribution with ``--seed`` (as ``arl 
 validation scenarios from ``train.eval_seed``; pick a seed other than the runs' own ``eval_seed``
 for a fresh validation set), plays ``--episodes`` episodes of every method on each (the same
 episode seeds for all), and prints per method the mean normalized censored TCT and EC over the
-scenarios with a stratified bootstrap 95% CI, and with ``--methods`` the paired difference to the
-best classical one (``arl.suite.aggregate``). Each checkpoint plays with its own observation
+scenarios with a bootstrap 95% CI over the scenarios and the episodes within them (the scenarios
+are a draw of the distribution), and with ``--methods`` the paired difference to the best
+classical one (``arl.suite.aggregate`` with ``drawn``). Each checkpoint plays with its own observation
 settings (from its meta). With ``--per-scenario PATH`` it also prints each scenario (structure,
 heavy carriers, supply) with every player's figure, and writes every episode's row to ``PATH``:
 where a learner loses to the classical methods, on which kinds of scenario. With ``--variants
@@ -111,7 +112,7 @@ def validate(distribution: str, checkpoints: list[Path], methods: list[str], sce
     per_episode = [{**row, **_scenario_fields(j, first[j]), "tct_censored_normalized": norm}
                    for j in range(scenarios) for ev in results[f"scenario{j}"]
                    for norm, row in zip(ev.censored_normalized(), ev.rows)]
-    return Validation(first, aggregate(results), per_episode)
+    return Validation(first, aggregate(results, drawn=True), per_episode)
 
 
 def per_scenario_table(episodes: list[dict]) -> str:

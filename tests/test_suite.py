@@ -140,6 +140,20 @@ def test_aggregate_gives_no_interval_from_one_episode_per_scenario():
     assert interval(1.0, 2.25, ".1f") == "[1.0, 2.2]" and interval(-0.1, 0.2, "+.2f") == "[-0.10, +0.20]"
 
 
+def test_aggregate_of_drawn_scenarios_resamples_the_scenarios_too():
+    results = {f"s{i}": [_evaluation("greedy", [100.0 + 10 * i]), _evaluation("iql", [100.0 + 12 * i])] for i in range(6)}
+    drawn = {r["method"]: r for r in aggregate(results, n_boot=2000, drawn=True)}
+    iql = drawn["iql"]
+    assert iql["tct_norm_mean"] == pytest.approx(1.3)  # same means as a fixed suite
+    assert 1.0 <= iql["tct_norm_ci_lo"] < 1.3 < iql["tct_norm_ci_hi"] <= 1.6  # one episode each: the spread is the scenarios'
+    assert iql["vs_best_mean"] == pytest.approx(0.05)
+    assert 0 <= iql["vs_best_ci_lo"] < 0.05 < iql["vs_best_ci_hi"] <= 0.1
+    fixed = {r["method"]: r for r in aggregate(results, n_boot=2000)}
+    assert np.isnan(fixed["iql"]["tct_norm_ci_lo"]) and fixed["iql"]["tct_norm_mean"] == iql["tct_norm_mean"]
+    one = {r["method"]: r for r in aggregate({"s0": results["s1"]}, n_boot=100, drawn=True)}
+    assert np.isnan(one["iql"]["tct_norm_ci_lo"]) and np.isnan(one["iql"]["vs_best_ci_hi"])  # one scenario: no spread to draw
+
+
 def test_aggregate_refuses_scenarios_with_other_methods():
     results = {
         "a": [_evaluation("x", [110.0, 130.0]), _evaluation("y", [150.0, 150.0])],
