@@ -7,7 +7,10 @@ have been collected (0: the whole run; the switch happens between collections, s
 demonstrated one may end past ``demo_frames``). Each demonstrated site plays as the method does in the evaluation harness: the method sees
 the same read-only :class:`~arl.algos.base.DecisionContext` and is reset at every episode with the
 harness's policy seed for that episode's site seed, so a demonstrated episode is the episode
-``arl benchmark`` would play with that seed. Every frame carries ``("agents", "demonstrated")``:
+``arl benchmark`` would play with that seed. With ``train.demo_scenarios: heavy`` a demonstrated
+site is demonstrated only in the episodes whose scenario has heavy carriers (``fleet.n_heavy >
+0``); in its other episodes the learner acts there as on every other site, so the demonstrator
+teaches where the learner trails it (heterogeneous fleets) and nowhere else. Every frame carries ``("agents", "demonstrated")``:
 true for the robots of demonstrated sites, so a learner can add a supervised term on them (the
 large-margin loss of DQfD, Hester et al., AAAI 2018: ``algo.demo_weight``) while its TD loss
 learns from them off-policy like from any other transition. Demonstrated robots keep the learner's
@@ -29,21 +32,35 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from .algos.base import Policy, decision_context
+from .envs.config import SiteConfig
 from .envs.keys import AGENT_ACTION, AGENT_DEMONSTRATED
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import policy_seed
 
 
+DEMO_SCENARIOS = ("all", "heavy")  # train.demo_scenarios: the scenarios a demonstrated site is demonstrated on
+
+
+def demonstrated_on(site_cfg: SiteConfig, scenarios: str) -> bool:
+    """Whether a demonstrated site playing ``site_cfg`` is demonstrated (``scenarios``: one of
+    :data:`DEMO_SCENARIOS`)."""
+    return scenarios == "all" or site_cfg.fleet.n_heavy > 0
+
+
 class Demonstrated(TensorDictModuleBase):
     """The learner's exploring ``policy`` on every site, its actions replaced by those of a
     demonstrator (one ``make_policy()`` per site) on sites ``0 .. n_sites - 1`` while
-    :attr:`active`; writes the ``demonstrated`` flag of every robot."""
+    :attr:`active`, in the episodes whose scenario ``scenarios`` selects (:func:`demonstrated_on`);
+    writes the ``demonstrated`` flag of every robot."""
 
     def __init__(self, policy: TensorDictModuleBase, env: ConstructionTorchEnv, make_policy: Callable[[], Policy],
-                 n_sites: int) -> None:
+                 n_sites: int, scenarios: str = "all") -> None:
         super().__init__()
         if not 0 < n_sites <= env.core.n_sites:
             raise ValueError(f"Demonstrated: n_sites must be in 1..{env.core.n_sites}, got {n_sites}")
+        if scenarios not in DEMO_SCENARIOS:
+            raise ValueError(f"Demonstrated: scenarios must be one of {DEMO_SCENARIOS}, got {scenarios!r}")
+        self.scenarios = scenarios
         self.policy = policy
         object.__setattr__(self, "env", env)  # read, not owned: not a submodule (nor in state_dict, .to(), .modules())
         self.demonstrators = [make_policy() for _ in range(n_sites)]
@@ -59,8 +76,8 @@ class Demonstrated(TensorDictModuleBase):
         if self.active:
             action = action.clone()
             for b, demonstrator in enumerate(self.demonstrators):
-                n = self._act(b, demonstrator, action)
-                flags[b, :n] = True
+                if demonstrated_on(self.env.sites[b].cfg, self.scenarios):
+                    flags[b, :self._act(b, demonstrator, action)] = True
             tensordict.set(AGENT_ACTION, action)
         tensordict.set(AGENT_DEMONSTRATED, flags)
         return tensordict

@@ -44,7 +44,7 @@ from tqdm import tqdm
 from .algos.collection import single_threaded
 from .algos.learned import LearnedPolicy
 from .algos.learner import EnvDims, Learner, TrainingError
-from .demonstration import Demonstrated
+from .demonstration import DEMO_SCENARIOS, Demonstrated
 from .envs.codes import Event
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_PRESENT, AGENT_REWARD, event_key, reward_term_key
@@ -123,10 +123,11 @@ class TrainConfig:
     demonstrator: str | None = param(None, choices=DEMONSTRATORS)  # a rule-based method that drives demo_sites of the sites (arl/demonstration.py); None: none
     demo_sites: int = param(1, ge=1, le=4096)  # with demonstrator: the sites it drives (the first ones of the batch)
     demo_frames: int = param(0, ge=0, le=10**12)  # with demonstrator: demonstrate in the collections that start before this many frames (0: the whole run)
+    demo_scenarios: str = param("all", choices=DEMO_SCENARIOS)  # with demonstrator: demonstrate in every episode (all) or only in those with heavy carriers (heavy)
 
 
 _SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios",
-                   "demonstrator", "demo_sites", "demo_frames")
+                   "demonstrator", "demo_sites", "demo_frames", "demo_scenarios")
 
 
 @dataclass
@@ -189,7 +190,7 @@ class Trainer:
             return policy
         if cfg.demo_sites > cfg.n_envs:
             raise ConfigError(f"train.demo_sites: must be at most train.n_envs ({cfg.n_envs}), got {cfg.demo_sites}")
-        return Demonstrated(policy, env, lambda: make_policy(cfg.demonstrator), cfg.demo_sites)
+        return Demonstrated(policy, env, lambda: make_policy(cfg.demonstrator), cfg.demo_sites, cfg.demo_scenarios)
 
     # ------------------------------------------------------------------ checkpoints
     def meta(self) -> dict:

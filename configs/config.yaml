@@ -43,6 +43,7 @@ train:  # arl train (arl/train.py TrainConfig)
   demonstrator: null  # a rule-based method (its configs/algo/ YAML) that drives the first demo_sites sites of every collection (arl/demonstration.py); null = none
   demo_sites: 1  # with demonstrator: how many of the n_envs sites it drives
   demo_frames: 0  # with demonstrator: demonstrate in the collections that start before this many frames; 0 = the whole run
+  demo_scenarios: all  # with demonstrator: all = demonstrate in every episode; heavy = only in those whose fleet has heavy carriers (the learner acts in the others)
   progress: true
 logger:
   csv: true  # always written: RUN/logs/scalars/<group>/<name>.csv

@@ -19,11 +19,12 @@ PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "colla
 FAULTY = load_scenario("site_small", faults={"comm_dropout": 0.3})  # the demonstrators draw from their own RNG
 
 
-def trainer(run_dir, site=FAULTY, demonstrator="lookahead", n_envs=3, demo_sites=1, demo_frames=0, iterations=2, **algo):
+def trainer(run_dir, site=FAULTY, demonstrator="lookahead", n_envs=3, demo_sites=1, demo_frames=0, iterations=2,
+            demo_scenarios="all", **algo):
     cfg = IQLConfig(eps_frames=500, batch_size=32, updates_per_batch=2, num_cells=32, **algo)
     train = TrainConfig(n_envs=n_envs, steps_per_env=8, iterations=iterations, eval_every=iterations, eval_episodes=1,
                         checkpoint_every=1, progress=False, demonstrator=demonstrator, demo_sites=demo_sites,
-                        demo_frames=demo_frames)
+                        demo_frames=demo_frames, demo_scenarios=demo_scenarios)
     return Trainer(site, "iql", cfg, PAPER, train, run_dir, loggers=[])
 
 
@@ -54,6 +55,41 @@ def assert_site0_plays_the_harness_episode(env, policy, td, cfg, method):
 def test_a_demonstrated_site_plays_the_harness_episode_of_its_seed(tmp_path, method):
     t = trainer(tmp_path, demonstrator=method, n_envs=2, demo_sites=1)
     assert_site0_plays_the_harness_episode(t.env, t.collect_policy, t.env.reset(), FAULTY, method)
+
+
+def test_heavy_only_demonstrations_play_the_harness_episode_where_a_fleet_has_heavy_carriers(tmp_path):
+    heavy = load_scenario("site_small", fleet={"n_heavy": 1}, faults={"comm_dropout": 0.3})
+    t = trainer(tmp_path, site=heavy, n_envs=2, demo_scenarios="heavy")
+    assert_site0_plays_the_harness_episode(t.env, t.collect_policy, t.env.reset(), heavy, "lookahead")
+
+
+def test_heavy_only_demonstrations_leave_the_learner_acting_elsewhere(tmp_path):
+    t = trainer(tmp_path, n_envs=2, demo_sites=2, demo_scenarios="heavy")  # FAULTY has no heavy carriers
+    td = t.env.reset()
+    for _ in range(4):
+        torch.manual_seed(1)
+        mine = t.collect_policy(td.clone())
+        torch.manual_seed(1)
+        assert torch.equal(mine[AGENT_ACTION], t.collect_policy.policy(td.clone())[AGENT_ACTION])
+        assert not mine[AGENT_DEMONSTRATED].any()
+        td = step_mdp(t.env.step(mine))
+
+
+def test_heavy_only_demonstrations_follow_each_drawn_scenario(tmp_path):
+    cfg = IQLConfig(eps_frames=500, batch_size=32, updates_per_batch=1, num_cells=32)
+    for seed in range(20):  # a training seed whose first episodes draw a heavy fleet on one demonstrated site, not on the other
+        train = TrainConfig(n_envs=2, steps_per_env=8, iterations=1, eval_episodes=1, progress=False, seed=seed,
+                            scenarios="generalist", demonstrator="lookahead", demo_sites=2, demo_scenarios="heavy")
+        t = Trainer(load_scenario("site10x100"), "iql", cfg, PAPER, train, tmp_path / str(seed), loggers=[])
+        td = t.env.reset()
+        heavy = [site.cfg.fleet.n_heavy > 0 for site in t.env.base_env.sites]
+        if heavy[0] != heavy[1]:
+            break
+    assert heavy[0] != heavy[1]
+    for _ in range(5):
+        td = t.collect_policy(td)
+        assert [bool(f.all()) for f in td[AGENT_DEMONSTRATED]] == heavy and not (td[AGENT_DEMONSTRATED].any(-1) != td[AGENT_DEMONSTRATED].all(-1)).any()
+        td = step_mdp(t.env.step(td))
 
 
 def test_on_a_padded_env_the_demonstrator_plays_the_drawn_team_and_flags_only_its_robots(tmp_path):
@@ -112,7 +148,7 @@ def test_a_run_saved_before_the_demonstration_fields_still_resumes(tmp_path):
     trainer(tmp_path, demonstrator=None).train()
     path = tmp_path / "checkpoints" / "last.pt"
     blob = torch.load(path, weights_only=False)
-    for key in ("demonstrator", "demo_sites", "demo_frames"):
+    for key in ("demonstrator", "demo_sites", "demo_frames", "demo_scenarios"):
         del blob["meta"]["train_cfg"][key]
     for key in ("demo_weight", "demo_margin"):
         del blob["meta"]["algo_cfg"][key]
@@ -156,6 +192,8 @@ def test_the_margin_loss_teaches_the_demonstrators_choices(tmp_path):
 def test_bad_demonstration_settings_are_refused(tmp_path):
     with pytest.raises(ConfigError, match=r"train.demonstrator: 'iql' not allowed \(allowed: random, greedy, ptq"):
         validate_command_line("train", ["algo=iql", "env=site_small", "train.demonstrator=iql"], False)
+    with pytest.raises(ConfigError, match=r"train.demo_scenarios: 'light' not allowed \(allowed: all, heavy\)"):
+        validate_command_line("train", ["algo=iql", "env=site_small", "train.demo_scenarios=light"], False)
     with pytest.raises(ConfigError, match=r"train.demo_sites: must be at most train.n_envs \(3\), got 4"):
         trainer(tmp_path, demo_sites=4)
     with pytest.raises(ConfigError, match=r"algo.demo_weight: 1 needs demonstrations \(set train.demonstrator\)"):
