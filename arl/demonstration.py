@@ -4,14 +4,15 @@ With ``train.demonstrator: NAME`` (a rule-based method of ``configs/algo/``, e.g
 the first ``train.demo_sites`` sites of every collection act by that method instead of by the
 learner's exploring policy, in every collection that starts before ``train.demo_frames`` frames
 have been collected (0: the whole run; the switch happens between collections, so the last
-demonstrated one may end past ``demo_frames``). Each demonstrated site plays as the method does in the evaluation harness: the method sees
-the same read-only :class:`~arl.algos.base.DecisionContext` and is reset at every episode with the
-harness's policy seed for that episode's site seed, so a demonstrated episode is the episode
-``arl benchmark`` would play with that seed. With ``train.demo_scenarios: heavy`` a demonstrated
-site is demonstrated only in the episodes whose scenario has heavy carriers (``fleet.n_heavy >
-0``); in its other episodes the learner acts there as on every other site, so the demonstrator
-teaches where the learner trails it (heterogeneous fleets) and nowhere else. Every frame carries ``("agents", "demonstrated")``:
-true for the robots of demonstrated sites, so a learner can add a supervised term on them (the
+demonstrated one may end past ``demo_frames``). Each demonstrated site plays as the method does
+in the evaluation harness: the method sees the same read-only
+:class:`~arl.algos.base.DecisionContext` and is reset at every episode with the harness's policy
+seed for that episode's site seed, so a demonstrated episode is the episode ``arl benchmark``
+would play with that seed. With ``train.demo_scenarios: heavy`` a demonstrated site is
+demonstrated only in the episodes whose scenario has heavy carriers (``fleet.n_heavy > 0``); in
+its other episodes the learner acts there as on every other site, so the demonstrator teaches
+where the learner trails it (heterogeneous fleets) and nowhere else. Every frame carries
+``("agents", "demonstrated")``: true for the robots of demonstrated sites, so a learner can add a supervised term on them (the
 large-margin loss of DQfD, Hester et al., AAAI 2018: ``algo.demo_weight``) while its TD loss
 learns from them off-policy like from any other transition. Demonstrated robots keep the learner's
 action values for its own choice in the frame (no loss reads them; both recompute). Epsilon

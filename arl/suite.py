@@ -136,16 +136,18 @@ def interval(lo: float, hi: float, spec: str = ".3f") -> str:
 def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT, seed: int = 0,
               drawn: bool = False) -> list[dict]:
     """Per method (in the order of the first scenario): mean normalized TCT over scenarios with
-    its stratified bootstrap 95% CI, mean EC (kJ) with the same CI, SR (%), its normalized TCT per
+    its bootstrap 95% CI, mean EC (kJ) with the same CI, SR (%), its normalized TCT per
     scenario and, when a classical method took part, its difference in normalized TCT to the best
-    classical one on the aggregate, with the paired bootstrap 95% CI of that difference. Every
-    scenario must hold the same methods. The CIs are NaN where a scenario has a single episode: the
-    bootstrap resamples episodes within each scenario, a scenario with one adds no spread, and the
-    interval would be too narrow (of zero width when every scenario has one) and read as certainty.
-    With ``drawn`` the scenarios are a sample of a distribution (validation sets), not a fixed
-    suite: the bootstrap also resamples the scenarios (two-level: scenarios, then episodes within
-    each), so the CIs cover the spread between scenarios as well and exist with one episode per
-    scenario; they are NaN with fewer than two scenarios."""
+    classical one on the aggregate, with the paired bootstrap 95% CI of that difference (the same
+    draws for every method). Every scenario must hold the same methods.
+
+    For a suite's fixed scenarios the bootstrap is stratified: episodes are resampled within each
+    scenario. Its CIs are NaN where a scenario has a single episode, which adds no spread: the
+    interval would be too narrow (of zero width when every scenario has one) and read as
+    certainty. With ``drawn`` the scenarios are a sample of a distribution (validation sets) and
+    it is a cluster bootstrap: the scenarios are resampled with their means over episodes (whose
+    spread holds the episodes' too), so the CIs exist with one episode per scenario; they are NaN
+    with fewer than two scenarios."""
     scenarios = list(results)
     methods = [e.method for e in results[scenarios[0]]]
     for s in scenarios:
@@ -153,8 +155,17 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
             raise ValueError(f"scenario {s!r}: methods {[e.method for e in results[s]]} differ from {methods}")
     undefined = len(scenarios) < 2 if drawn else min(len(results[s][0].rows) for s in scenarios) < 2
     rng = np.random.default_rng(seed)
-    draws = {s: rng.integers(len(results[s][0].rows), size=(n_boot, len(results[s][0].rows))) for s in scenarios}
-    picked = rng.integers(len(scenarios), size=(len(scenarios), n_boot)) if drawn else None
+    if drawn:
+        picked = rng.integers(len(scenarios), size=(n_boot, len(scenarios)))
+    else:
+        draws = {s: rng.integers(len(results[s][0].rows), size=(n_boot, len(results[s][0].rows))) for s in scenarios}
+
+    def resample(values: Mapping[str, np.ndarray]) -> np.ndarray:
+        """The ``n_boot`` bootstrap means over scenarios of one method's per-episode ``values``."""
+        if drawn:
+            return np.array([values[s].mean() for s in scenarios])[picked].mean(axis=1)
+        return np.mean([values[s][draws[s]].mean(axis=1) for s in scenarios], axis=0)
+
     out, boots = [], {}
     for i, method in enumerate(methods):
         per = {"tct_norm": {s: np.asarray(results[s][i].censored_normalized()) for s in scenarios},
@@ -162,8 +173,7 @@ def aggregate(results: Mapping[str, Sequence[Evaluation]], n_boot: int = N_BOOT,
         row: dict = {"method": method, "scenarios": len(scenarios),
                      "episodes": sum(len(results[s][i].rows) for s in scenarios)}
         for key, values in per.items():
-            within = np.stack([values[s][draws[s]].mean(axis=1) for s in scenarios])  # (scenarios, n_boot)
-            boot = (within if picked is None else np.take_along_axis(within, picked, axis=0)).mean(axis=0)
+            boot = resample(values)
             boots[method, key] = boot
             lo, hi = _interval(boot, undefined)
             row.update({f"{key}_mean": float(np.mean([values[s].mean() for s in scenarios])),

@@ -48,7 +48,7 @@ from .demonstration import DEMO_SCENARIOS, Demonstrated
 from .envs.codes import Event
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_PRESENT, AGENT_REWARD, event_key, reward_term_key
-from .envs.scenarios import load_scenario_distribution
+from .envs.scenarios import ScenarioDistribution, load_scenario_distribution
 from .envs.schema import param
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
@@ -173,14 +173,15 @@ class Trainer:
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
         self.dims = EnvDims.of(self.env.base_env.core, self.env.full_action_spec_unbatched)
         self.algo: Learner = learner(algo_cfg, self.dims)
-        self.collect_policy = self._demonstrated(self.algo.collect_policy, env)
+        self.collect_policy = self._demonstrated(self.algo.collect_policy, env, scenarios)
         self.state = RunState()
         self.saved_iteration: int | None = None  # the iteration last.pt holds
         self._resume: dict | None = None
         self.loggers = loggers if loggers is not None else [CSVLogger(exp_name="logs", log_dir=str(self.run_dir))]
         self.on_evaluation: Callable[[RunState], None] | None = None  # called with the state after each evaluation
 
-    def _demonstrated(self, policy: TensorDictModuleBase, env: ConstructionTorchEnv) -> TensorDictModuleBase:
+    def _demonstrated(self, policy: TensorDictModuleBase, env: ConstructionTorchEnv,
+                      scenarios: ScenarioDistribution | None) -> TensorDictModuleBase:
         """``policy``, or with ``train.demonstrator`` the :class:`Demonstrated` policy over it
         (the method with its shipped settings, which are its config's defaults)."""
         cfg, demo_weight = self.cfg, getattr(self.algo_cfg, "demo_weight", 0.0)
@@ -190,6 +191,9 @@ class Trainer:
             return policy
         if cfg.demo_sites > cfg.n_envs:
             raise ConfigError(f"train.demo_sites: must be at most train.n_envs ({cfg.n_envs}), got {cfg.demo_sites}")
+        if cfg.demo_scenarios == "heavy" and not (self.site.fleet.n_heavy > 0 if scenarios is None else scenarios.heavy_fleets):
+            raise ConfigError("train.demo_scenarios: heavy demonstrates only fleets with heavy carriers, and this run has none "
+                              "(env.fleet.n_heavy, or a train.scenarios distribution that draws some)")
         return Demonstrated(policy, env, lambda: make_policy(cfg.demonstrator), cfg.demo_sites, cfg.demo_scenarios)
 
     # ------------------------------------------------------------------ checkpoints

@@ -5,8 +5,8 @@ Draws ``--scenarios`` scenarios from the distribution with ``--seed`` (as ``arl 
 validation scenarios from ``train.eval_seed``; pick a seed other than the runs' own ``eval_seed``
 for a fresh validation set), plays ``--episodes`` episodes of every method on each (the same
 episode seeds for all), and prints per method the mean normalized censored TCT and EC over the
-scenarios with a bootstrap 95% CI over the scenarios and the episodes within them (the scenarios
-are a draw of the distribution), and with ``--methods`` the paired difference to the best
+scenarios with a bootstrap 95% CI over the scenarios (they are a draw of the distribution: a
+cluster bootstrap of their means over episodes), and with ``--methods`` the paired difference to the best
 classical one (``arl.suite.aggregate`` with ``drawn``). Each checkpoint plays with its own observation
 settings (from its meta). With ``--per-scenario PATH`` it also prints each scenario (structure,
 heavy carriers, supply) with every player's figure, and writes every episode's row to ``PATH``:

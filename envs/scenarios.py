@@ -44,11 +44,13 @@ class ScenarioDistribution:
     variants: tuple[Mapping[str, Any], ...]
     choose: Mapping[str, tuple[Any, ...]]
     team_sizes: frozenset[int]  # every n_robots a draw can have
+    heavy_fleets: bool = False  # whether some draw has heavy carriers (fleet.n_heavy > 0)
 
     def restricted(self, variants: Sequence[int]) -> "ScenarioDistribution":
         """The distribution with only the variants at ``variants`` (distinct indices into its
         list): a validation set of one kind of scenario, drawn the same way. ``team_sizes`` stays
-        the whole distribution's, so an env over it is sized as for the whole."""
+        the whole distribution's, so an env over it is sized as for the whole (and ``heavy_fleets``
+        too)."""
         bad = [i for i in variants if not 0 <= i < len(self.variants)]
         if bad or not variants or len(set(variants)) < len(variants):
             raise ConfigError(f"variants: distinct indices into the {len(self.variants)} variants of {self.name} "
@@ -97,19 +99,21 @@ def distribution_from_dict(data: Any, where: str) -> ScenarioDistribution:
             raise ConfigError(f"{where}: choose.{path}: not allowed (it sizes the agents' networks)")
         if not values:
             raise ConfigError(f"{where}: choose.{path}: give at least one value")
-    sizes = set()
+    sizes, heavy = set(), False
     for i, variant in enumerate(variants):  # every combination the distribution can draw
         for combo in itertools.product(*choose.values()):
             fields = copy.deepcopy(dict(variant))
             for path, value in zip(choose, combo):
                 _set(fields, path, value)
             try:
-                sizes.add(load_scenario(data["env"], **fields).n_robots)
+                cfg = load_scenario(data["env"], **fields)
             except ConfigError as exc:
                 picks = ", ".join(f"{p}={v!r}" for p, v in zip(choose, combo))
                 raise ConfigError(f"{where}: variants[{i}] with {picks}: {exc}") from None
+            sizes.add(cfg.n_robots)
+            heavy |= cfg.fleet.n_heavy > 0
     return ScenarioDistribution(str(data["name"]), str(data["env"]), load_distribution(str(data["structures"])),
-                                variants, choose, frozenset(sizes))
+                                variants, choose, frozenset(sizes), heavy)
 
 
 def _read(name_or_path: str | Path, seen: tuple[Path, ...] = ()) -> tuple[dict[str, Any], Path]:

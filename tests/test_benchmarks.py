@@ -104,7 +104,8 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     sites, rows, episodes = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
     again, rows_again, _ = validate("generalist_teams", [], ["greedy", "ptq"], scenarios=2, episodes=1, seed=3)
     assert [s.structure for s in sites] == [s.structure for s in again]
-    np.testing.assert_equal(rows, rows_again)  # NaN CIs (one episode each) count as equal
+    np.testing.assert_equal(rows, rows_again)
+    assert all(np.isfinite(r["tct_norm_ci_lo"]) for r in rows)  # drawn scenarios: an interval from one episode each
     assert all(parse_spec(s.structure)[1]["seed"] >= TRAIN_SEEDS[0] for s in sites)  # never the test split
     assert [r["method"] for r in rows] == ["greedy", "ptq"] and all(r["episodes"] == 2 for r in rows)
     assert all(np.isfinite(r["tct_norm_mean"]) and r["tct_norm_mean"] >= 1 for r in rows)

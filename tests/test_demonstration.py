@@ -13,7 +13,7 @@ from arl.envs.scenarios import load_scenario_distribution
 from arl.envs.keys import AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AGENT_OBSERVATION, AGENT_PRESENT
 from arl.evaluation import run_episode
 from arl.registry import algorithm_config, make_policy
-from arl.train import Trainer, TrainConfig, read_checkpoint
+from arl.train import Trainer, TrainConfig, TrainingError, read_checkpoint
 
 PAPER = {"task_completion": {"tau": 1.0}, "time_efficiency": {"k": 0.01}, "collaboration": {"lam": 10.0}}
 FAULTY = load_scenario("site_small", faults={"comm_dropout": 0.3})  # the demonstrators draw from their own RNG
@@ -63,33 +63,41 @@ def test_heavy_only_demonstrations_play_the_harness_episode_where_a_fleet_has_he
     assert_site0_plays_the_harness_episode(t.env, t.collect_policy, t.env.reset(), heavy, "lookahead")
 
 
-def test_heavy_only_demonstrations_leave_the_learner_acting_elsewhere(tmp_path):
-    t = trainer(tmp_path, n_envs=2, demo_sites=2, demo_scenarios="heavy")  # FAULTY has no heavy carriers
-    td = t.env.reset()
-    for _ in range(4):
-        torch.manual_seed(1)
-        mine = t.collect_policy(td.clone())
-        torch.manual_seed(1)
-        assert torch.equal(mine[AGENT_ACTION], t.collect_policy.policy(td.clone())[AGENT_ACTION])
-        assert not mine[AGENT_DEMONSTRATED].any()
-        td = step_mdp(t.env.step(mine))
+def test_a_run_does_not_resume_with_other_demonstrated_scenarios(tmp_path):
+    heavy = load_scenario("site_small", fleet={"n_heavy": 1})
+    trainer(tmp_path, site=heavy, iterations=1).train()
+    with pytest.raises(TrainingError, match=r"train.demo_scenarios differs from this run's \('all', not 'heavy'\)"):
+        trainer(tmp_path, site=heavy, demo_scenarios="heavy").load(tmp_path / "checkpoints" / "last.pt")
 
 
 def test_heavy_only_demonstrations_follow_each_drawn_scenario(tmp_path):
     cfg = IQLConfig(eps_frames=500, batch_size=32, updates_per_batch=1, num_cells=32)
-    for seed in range(20):  # a training seed whose first episodes draw a heavy fleet on one demonstrated site, not on the other
-        train = TrainConfig(n_envs=2, steps_per_env=8, iterations=1, eval_episodes=1, progress=False, seed=seed,
-                            scenarios="generalist", demonstrator="lookahead", demo_sites=2, demo_scenarios="heavy")
-        t = Trainer(load_scenario("site10x100"), "iql", cfg, PAPER, train, tmp_path / str(seed), loggers=[])
-        td = t.env.reset()
-        heavy = [site.cfg.fleet.n_heavy > 0 for site in t.env.base_env.sites]
-        if heavy[0] != heavy[1]:
+    train = TrainConfig(n_envs=1, steps_per_env=8, iterations=1, eval_episodes=1, progress=False, seed=0,
+                        scenarios="generalist", demonstrator="lookahead", demo_sites=1, demo_scenarios="heavy")
+    t = Trainer(load_scenario("site10x100"), "iql", cfg, PAPER, train, tmp_path, loggers=[])
+    env, policy = t.env, t.collect_policy
+    td, seen = env.reset(), []
+    while True:  # new episodes of the one site, each drawing its scenario
+        assert len(seen) < 40
+        td = env.reset(td.set("_reset", torch.ones(1, 1, dtype=torch.bool))) if seen else td
+        site = env.base_env.sites[0]
+        seen.append(site.cfg.fleet.n_heavy > 0)
+        if seen.count(True) >= 2 and seen[-2:] == [False, True]:
             break
-    assert heavy[0] != heavy[1]
-    for _ in range(5):
-        td = t.collect_policy(td)
-        assert [bool(f.all()) for f in td[AGENT_DEMONSTRATED]] == heavy and not (td[AGENT_DEMONSTRATED].any(-1) != td[AGENT_DEMONSTRATED].all(-1)).any()
-        td = step_mdp(t.env.step(td))
+        if seen[-1]:
+            td = policy(td)
+            assert td[AGENT_DEMONSTRATED][0].all()
+            assert policy._seeds[0] == env.base_env.running_seed(0)  # reset for this episode
+        else:
+            for _ in range(3):  # the learner acts: its own exploring actions, nothing flagged
+                torch.manual_seed(len(seen))
+                mine = policy(td.clone())
+                torch.manual_seed(len(seen))
+                assert torch.equal(mine[AGENT_ACTION], policy.policy(td.clone())[AGENT_ACTION])
+                assert not mine[AGENT_DEMONSTRATED].any()
+                td = step_mdp(env.step(mine))
+    # a heavy episode after one the learner played: demonstrated from its first decision, as the harness plays it
+    assert_site0_plays_the_harness_episode(env, policy, td, site.cfg, "lookahead")
 
 
 def test_on_a_padded_env_the_demonstrator_plays_the_drawn_team_and_flags_only_its_robots(tmp_path):
@@ -196,6 +204,8 @@ def test_bad_demonstration_settings_are_refused(tmp_path):
         validate_command_line("train", ["algo=iql", "env=site_small", "train.demo_scenarios=light"], False)
     with pytest.raises(ConfigError, match=r"train.demo_sites: must be at most train.n_envs \(3\), got 4"):
         trainer(tmp_path, demo_sites=4)
+    with pytest.raises(ConfigError, match=r"train.demo_scenarios: heavy demonstrates only fleets with heavy carriers"):
+        trainer(tmp_path, demo_scenarios="heavy")  # FAULTY has none
     with pytest.raises(ConfigError, match=r"algo.demo_weight: 1 needs demonstrations \(set train.demonstrator\)"):
         trainer(tmp_path, demonstrator=None, demo_weight=1.0)
 

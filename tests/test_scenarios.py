@@ -56,6 +56,8 @@ def test_bad_distributions_name_the_field():
     with pytest.raises(ConfigError, match="train.scenarios: 'nope' not found"):
         load_scenario_distribution("nope")
     assert distribution_from_dict({**base, "choose": {"n_robots": [10, 12]}}, "d").team_sizes == {10, 12}
+    assert not distribution_from_dict(base, "d").heavy_fleets
+    assert distribution_from_dict({**base, "choose": {"fleet.n_heavy": [0, 2]}}, "d").heavy_fleets
 
 
 def test_a_distribution_extends_another_and_gives_what_differs(tmp_path):
