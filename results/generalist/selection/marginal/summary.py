@@ -4,7 +4,8 @@ episodes finished, EC, and the 40 fresh scenarios' three set means and their mea
 scenarios. Lookahead and the shipped seeds come from ../backlog/heavy_shipped.csv. With
 ``--compare A1,A2,.. B1,B2,..`` it compares two cells of runs instead (../rivals_seeds.md): per set,
 each cell's mean over its runs, their difference with a paired t 95% interval over the scenarios
-(each scenario's mean over a cell's runs), and a Welch test on the runs' set means.
+(each scenario's mean over a cell's runs), and a Welch test on the runs' set means; the fresh
+scenarios also split by whether the fleet has heavy carriers.
 
     python results/generalist/selection/marginal/summary.py shipped_s0 td0_s0 mr_s0 ...
     python results/generalist/selection/marginal/summary.py --compare rivals_long_s0,rivals_long_s1 shipped_s0,shipped_s1
@@ -53,6 +54,12 @@ def fresh_rows(label: str) -> list[dict]:
     return [{**r, "scenario": f"{seed}/{r['scenario']}"} for seed, rs in fresh_sets(label).items() for r in rs]
 
 
+def fresh_fleet_rows(heavy: bool):
+    """A loader of the label's fresh episodes on the scenarios whose fleet has heavy carriers
+    (``heavy``) or has none."""
+    return lambda label: [r for r in fresh_rows(label) if (int(r["n_heavy"]) > 0) == heavy]
+
+
 def weighted(per: dict[str, float]) -> float:
     """Mean over scenarios (the fresh sets weighted by their scenario counts, as in the table)."""
     return float(np.mean(list(per.values())))
@@ -65,7 +72,9 @@ def cell_text(scores: list[float]) -> str:
 def compare(cell_a: list[str], cell_b: list[str]) -> None:
     print("| set | A (runs) | B (runs) | A − B [paired t 95% over scenarios] | Welch p over runs |")
     print("|---|---|---|---|---|")
-    for name, load in (("heavy", heavy_rows), (f"fresh {sum(SETS.values())}", fresh_rows)):
+    fresh = f"fresh {sum(SETS.values())}"
+    for name, load in (("heavy", heavy_rows), (fresh, fresh_rows), (f"{fresh}: heavy fleets", fresh_fleet_rows(True)),
+                       (f"{fresh}: other fleets", fresh_fleet_rows(False))):
         per_a = [per_scenario(load(label)) for label in cell_a]
         per_b = [per_scenario(load(label)) for label in cell_b]
         if not all(per_a + per_b):
@@ -78,6 +87,7 @@ def compare(cell_a: list[str], cell_b: list[str]) -> None:
         half = stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
         runs_a, runs_b = [weighted(p) for p in per_a], [weighted(p) for p in per_b]
         p_value = stats.ttest_ind(runs_a, runs_b, equal_var=False).pvalue if min(len(runs_a), len(runs_b)) > 1 else float("nan")
+        name = name if load in (heavy_rows, fresh_rows) else f"{name} ({len(scen)})"
         print(f"| {name} | {cell_text(runs_a)} | {cell_text(runs_b)} | {d.mean():+.3f} ± {half:.3f} | {p_value:.2f} |")
 
 
