@@ -12,8 +12,9 @@ would play with that seed. With ``train.demo_scenarios: heavy`` a demonstrated s
 demonstrated only in the episodes whose scenario has heavy carriers (``fleet.n_heavy > 0``); in
 its other episodes the learner acts there as on every other site, so the demonstrator teaches
 where the learner trails it (heterogeneous fleets) and nowhere else. Every frame carries
-``("agents", "demonstrated")``: true for the robots of demonstrated sites, so a learner can add a supervised term on them (the
-large-margin loss of DQfD, Hester et al., AAAI 2018: ``algo.demo_weight``) while its TD loss
+``("agents", "demonstrated")``: true for the robots of demonstrated sites, so a learner can add a
+supervised term on them (the large-margin loss of DQfD, Hester et al., AAAI 2018:
+``algo.demo_weight``) while its TD loss
 learns from them off-policy like from any other transition. Demonstrated robots keep the learner's
 action values for its own choice in the frame (no loss reads them; both recompute). Epsilon
 anneals over all frames, and ``train/return_per_step`` averages over both kinds of site.

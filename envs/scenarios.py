@@ -44,7 +44,7 @@ class ScenarioDistribution:
     variants: tuple[Mapping[str, Any], ...]
     choose: Mapping[str, tuple[Any, ...]]
     team_sizes: frozenset[int]  # every n_robots a draw can have
-    heavy_fleets: bool = False  # whether some draw has heavy carriers (fleet.n_heavy > 0)
+    heavy_fleets: bool  # whether some draw has heavy carriers (fleet.n_heavy > 0)
 
     def restricted(self, variants: Sequence[int]) -> "ScenarioDistribution":
         """The distribution with only the variants at ``variants`` (distinct indices into its
