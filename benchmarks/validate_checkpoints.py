@@ -6,9 +6,9 @@ validation scenarios from ``train.eval_seed``; pick a seed other than the runs' 
 for a fresh validation set), plays ``--episodes`` episodes of every method on each (the same
 episode seeds for all), and prints per method the mean normalized censored TCT and EC over the
 scenarios with a bootstrap 95% CI over the scenarios (they are a draw of the distribution: a
-cluster bootstrap of their means over episodes), and with ``--methods`` the paired difference to the best
-classical one (``arl.suite.aggregate`` with ``drawn``). Each checkpoint plays with its own observation
-settings (from its meta). With ``--per-scenario PATH`` it also prints each scenario (structure,
+cluster bootstrap of their means over episodes), and with ``--methods`` the paired difference to
+the best classical one (``arl.suite.aggregate`` with ``drawn``). Each checkpoint plays with its
+own observation settings (from its meta). With ``--per-scenario PATH`` it also prints each scenario (structure,
 heavy carriers, supply) with every player's figure, and writes every episode's row to ``PATH``:
 where a learner loses to the classical methods, on which kinds of scenario. With ``--variants
 4,5`` it draws from only those variants of the distribution (a validation set of one kind of
@@ -214,14 +214,13 @@ def main() -> None:
         parser.error(f"--select: folder {args.select.parent} does not exist")
     sets = FRESH_SETS if args.fresh else (DEFAULT_SET._replace(**given),)
     try:
-        played = []
         for vset in sets:
             if args.fresh:
                 print(f"== seed {vset.seed} {vset.scenarios} x {vset.episodes}")
             per_scenario = set_csv(args.per_scenario, vset.seed) if args.fresh and args.per_scenario else args.per_scenario
-            played.append(report(args, vset, per_scenario))
-        if args.select is not None:
-            chosen = select(args.checkpoints, played[-1], args.select)
+            rows = report(args, vset, per_scenario)
+        if args.select is not None:  # one set (--fresh is refused with --select)
+            chosen = select(args.checkpoints, rows, args.select)
             print(f"\nselected {chosen} -> {args.select}")
     except ConfigError as e:
         parser.error(str(e))

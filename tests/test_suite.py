@@ -140,7 +140,7 @@ def test_aggregate_gives_no_interval_from_one_episode_per_scenario():
     assert interval(1.0, 2.25, ".1f") == "[1.0, 2.2]" and interval(-0.1, 0.2, "+.2f") == "[-0.10, +0.20]"
 
 
-def test_aggregate_of_drawn_scenarios_resamples_the_scenarios_too():
+def test_aggregate_of_drawn_scenarios_resamples_the_scenarios():
     results = {f"s{i}": [_evaluation("greedy", [100.0 + 10 * i]), _evaluation("iql", [100.0 + 12 * i])] for i in range(6)}
     drawn = {r["method"]: r for r in aggregate(results, n_boot=2000, drawn=True)}
     iql = drawn["iql"]
