@@ -36,6 +36,8 @@ from .learner import EnvDims, Learner, TrainingError
 from .replay import CompactTensorStorage
 from .returns import UNITS, multi_step
 
+NETS = ("robot", "class")  # algo.nets: one set of networks, or one per robot class
+SLOWER = 1.0 - 1e-6  # a relative speed below this is a heavy carrier's (the standard robot's is exactly 1)
 ACTION_VALUE = (GROUP, "action_value")
 CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
 ELAPSED = ("next", *event_key(Event.ELAPSED))  # a transition's simulated seconds, shaped like the per-robot reward: gamma's exponent under discounting: time
@@ -45,6 +47,7 @@ DISCOUNT_EXPONENT = "discount_exponent"  # beside the reward a multi-step target
 @dataclass
 class IQLConfig:
     share_params: bool = False  # one network for all robots (iql_shared) instead of one each
+    nets: str = param("robot", choices=NETS)  # robot: the networks above | class: a set of them per robot class (standard robots, heavy carriers), told apart by the observation's relative speed (env.obs.use_classes)
     depth: int = param(2, ge=1, le=8)  # hidden layers
     num_cells: int = param(128, ge=4, le=4096)  # units per hidden layer
     lr: float = param(1e-3, ge=1e-7, le=1.0)  # Adam learning rate
@@ -85,9 +88,39 @@ class SharedNet(nn.Module):
             return self.net._empty_net(x)
 
 
+class ByClass(nn.Module):
+    """Two sets of Q-networks, one per robot class: each robot's values come from ``standard``
+    unless its observation's relative speed (column ``speed``) marks it a heavy carrier, then from
+    ``heavy``. What a heavy carrier learns (e.g. by imitating a demonstrator) cannot change how the
+    same robot index acts as a standard robot in another fleet; the class is read from the robot's
+    own observation, so it acts on board as before. Both sets run on every row (the outputs of
+    the other class are discarded, and get no gradient)."""
+
+    def __init__(self, standard: nn.Module, heavy: nn.Module, speed: int) -> None:
+        super().__init__()
+        self.standard, self.heavy, self.speed = standard, heavy, speed
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        heavy = x[..., self.speed : self.speed + 1] < SLOWER
+        return torch.where(heavy, self.heavy(x), self.standard(x))
+
+
 def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
-    """The robots' Q-networks: observation -> action values, one per robot unless shared; an MLP,
-    or with ``encoder: slots`` / ``attention`` a :class:`~arl.algos.encoders.SlotQNet` over the env's slot layout."""
+    """The robots' Q-networks: observation -> action values, one per robot unless shared (and
+    with ``nets: class`` one such set per robot class, :class:`ByClass`); an MLP, or with
+    ``encoder: slots`` / ``attention`` a :class:`~arl.algos.encoders.SlotQNet` over the env's slot layout."""
+    if cfg.nets == "class":
+        if dims.speed is None:
+            raise ConfigError("algo.nets: 'class' tells the robot classes from the observation's s_class, "
+                              "which needs env.obs.use_classes: true")
+        net: nn.Module = ByClass(_qnet(cfg, dims), _qnet(cfg, dims), dims.speed)
+    else:
+        net = _qnet(cfg, dims)
+    return TensorDictModule(net, in_keys=[AGENT_OBSERVATION], out_keys=[ACTION_VALUE])
+
+
+def _qnet(cfg: IQLConfig, dims: EnvDims) -> MultiAgentNetBase:
+    """One set of the robots' Q-networks (see :func:`build_qnet`)."""
     if cfg.encoder != "mlp":
         if not dims.slots:
             raise ConfigError(f"algo.encoder: '{cfg.encoder}' needs the task slots in the observation (env.obs.use_task: true)")
@@ -95,13 +128,11 @@ def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
             raise ConfigError(f"algo.num_cells: {cfg.num_cells} gives slot embeddings {slot_width(cfg.num_cells)} wide, which "
                               f"the {ATTENTION_HEADS} attention heads of algo.encoder: 'attention' do not divide; allowed: "
                               f"multiples of {ATTENTION_HEADS * SLOT_WIDTH_DIVISOR}")
-        net: MultiAgentNetBase = MultiAgentSlotNet(dims.n_agents, cfg.share_params, dims.slots, dims.context,
-                                                    dims.n_actions - len(dims.slots), cfg.num_cells, cfg.depth,
-                                                    attention=cfg.encoder == "attention")
-    else:
-        net = MultiAgentMLP(n_agent_inputs=dims.n_obs, n_agent_outputs=dims.n_actions, n_agents=dims.n_agents,
-                            centralized=False, share_params=cfg.share_params, depth=cfg.depth, num_cells=cfg.num_cells)
-    return TensorDictModule(net, in_keys=[AGENT_OBSERVATION], out_keys=[ACTION_VALUE])
+        return MultiAgentSlotNet(dims.n_agents, cfg.share_params, dims.slots, dims.context,
+                                 dims.n_actions - len(dims.slots), cfg.num_cells, cfg.depth,
+                                 attention=cfg.encoder == "attention")
+    return MultiAgentMLP(n_agent_inputs=dims.n_obs, n_agent_outputs=dims.n_actions, n_agents=dims.n_agents,
+                         centralized=False, share_params=cfg.share_params, depth=cfg.depth, num_cells=cfg.num_cells)
 
 
 def large_margin_loss(values: torch.Tensor, mask: torch.Tensor, action: torch.Tensor, chosen: torch.Tensor,
@@ -120,6 +151,11 @@ def large_margin_loss(values: torch.Tensor, mask: torch.Tensor, action: torch.Te
 
 def _as_tuple(key: str | tuple[str, ...]) -> tuple[str, ...]:
     return key if isinstance(key, tuple) else (key,)
+
+
+def _acting(net: MultiAgentNetBase) -> nn.Module:
+    """One set of Q-networks as it acts: a shared network as :class:`SharedNet`, others as they are."""
+    return SharedNet(net) if net.share_params else net
 
 
 class ValueLearner(Learner):
@@ -258,7 +294,9 @@ class ValueLearner(Learner):
         """The Q-network; a shared one as :class:`SharedNet`, which runs on any team (the trainer
         evaluates an agent trained over several team sizes on each)."""
         net = self.qnet.module
-        return SharedNet(net) if net.share_params else net
+        if isinstance(net, ByClass):
+            return ByClass(_acting(net.standard), _acting(net.heavy), net.speed)
+        return _acting(net)
 
     def actor_state(self) -> dict[str, Any]:
         return self.qnet.state_dict()

@@ -40,14 +40,15 @@ class EnvDims:
     padded: bool = False  # some agent slots may hold no robot (("agents", "present") says which); training only
     slots: tuple[tuple[int, ...], ...] = ()  # (K, F) observation indices of each candidate slot's features (none without s_task)
     context: tuple[int, ...] = ()  # the observation indices of every other feature
+    speed: int | None = None  # the observation index of the robot's relative speed, which tells its class (none without s_class)
 
     @classmethod
     def of(cls, core: BatchCore | MixtureCore, action_spec: Composite | None = None) -> "EnvDims":
         """The sizes of the env over ``core`` (its robots, observation, actions, global state) and
-        its observation's slot layout."""
+        its observation's slot layout and class column."""
         slots, context = core.slot_layout()
         return cls(core.n_robots, core.obs_size, core.n_actions, core.state_size, action_spec, core.padded,
-                   tuple(map(tuple, slots.tolist())), tuple(context.tolist()))
+                   tuple(map(tuple, slots.tolist())), tuple(context.tolist()), core.speed_column())
 
 
 class Learner(ABC):

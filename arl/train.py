@@ -44,7 +44,7 @@ from tqdm import tqdm
 from .algos.collection import single_threaded
 from .algos.learned import LearnedPolicy
 from .algos.learner import EnvDims, Learner, TrainingError
-from .demonstration import DEMO_SCENARIOS, Demonstrated
+from .demonstration import DEMO_ROBOTS, DEMO_SCENARIOS, Demonstrated
 from .envs.codes import Event
 from .envs.config import ConfigError, SiteConfig, config_to_dict
 from .envs.keys import AGENT_PRESENT, AGENT_REWARD, event_key, reward_term_key
@@ -124,10 +124,11 @@ class TrainConfig:
     demo_sites: int = param(1, ge=1, le=4096)  # with demonstrator: the sites it drives (the first ones of the batch)
     demo_frames: int = param(0, ge=0, le=10**12)  # with demonstrator: demonstrate in the collections that start before this many frames (0: the whole run)
     demo_scenarios: str = param("all", choices=DEMO_SCENARIOS)  # with demonstrator: demonstrate in every episode (all) or only in those with heavy carriers (heavy)
+    demo_robots: str = param("all", choices=DEMO_ROBOTS)  # with demonstrator: every robot of a demonstrated episode follows it (all) or only the heavy carriers (heavy)
 
 
 _SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios",
-                   "demonstrator", "demo_sites", "demo_frames", "demo_scenarios")
+                   "demonstrator", "demo_sites", "demo_frames", "demo_scenarios", "demo_robots")
 
 
 @dataclass
@@ -191,10 +192,13 @@ class Trainer:
             return policy
         if cfg.demo_sites > cfg.n_envs:
             raise ConfigError(f"train.demo_sites: must be at most train.n_envs ({cfg.n_envs}), got {cfg.demo_sites}")
-        if cfg.demo_scenarios == "heavy" and not (self.site.fleet.n_heavy > 0 if scenarios is None else scenarios.heavy_fleets):
-            raise ConfigError("train.demo_scenarios: heavy demonstrates only fleets with heavy carriers, and this run has none "
-                              "(env.fleet.n_heavy, or a train.scenarios distribution that draws some)")
-        return Demonstrated(policy, env, lambda: make_policy(cfg.demonstrator), cfg.demo_sites, cfg.demo_scenarios)
+        heavy = self.site.fleet.n_heavy > 0 if scenarios is None else scenarios.heavy_fleets
+        for field in ("demo_scenarios", "demo_robots"):
+            if getattr(cfg, field) == "heavy" and not heavy:
+                raise ConfigError(f"train.{field}: heavy demonstrates only fleets with heavy carriers, and this run has none "
+                                  "(env.fleet.n_heavy, or a train.scenarios distribution that draws some)")
+        return Demonstrated(policy, env, lambda: make_policy(cfg.demonstrator), cfg.demo_sites, cfg.demo_scenarios,
+                            cfg.demo_robots)
 
     # ------------------------------------------------------------------ checkpoints
     def meta(self) -> dict:

@@ -44,6 +44,7 @@ train:  # arl train (arl/train.py TrainConfig)
   demo_sites: 1  # with demonstrator: how many of the n_envs sites it drives
   demo_frames: 0  # with demonstrator: demonstrate in the collections that start before this many frames; 0 = the whole run
   demo_scenarios: all  # with demonstrator: all = demonstrate in every episode; heavy = only in those whose fleet has heavy carriers (the learner acts in the others)
+  demo_robots: all  # with demonstrator: all = every robot of a demonstrated episode follows it; heavy = only the heavy carriers (the learner acts for the others)
   progress: true
 logger:
   csv: true  # always written: RUN/logs/scalars/<group>/<name>.csv

@@ -72,6 +72,10 @@ class BatchCore:
         """The observation's candidate-slot and context indices (``ObservationBuilder.slot_layout``)."""
         return self.obs.slot_layout()
 
+    def speed_column(self) -> int | None:
+        """The observation index of the robot's relative speed (``ObservationBuilder.speed_column``)."""
+        return self.obs.speed_column()
+
     def _transition(self, rows: np.ndarray, counters: np.ndarray) -> Transition:
         """The transition of the sites at ``rows`` whose event counters are ``counters``
         ``(len(rows), len(EVENT_NAMES), n_robots)``."""
@@ -148,6 +152,10 @@ class MixtureCore:
     def slot_layout(self) -> tuple[np.ndarray, np.ndarray]:
         """The observation's candidate-slot and context indices (the same for every draw)."""
         return self._cores[0].slot_layout()
+
+    def speed_column(self) -> int | None:
+        """The observation index of the robot's relative speed (the same for every draw)."""
+        return self._cores[0].speed_column()
 
     def _draw(self, seed: int | None) -> BatchCore:
         return BatchCore(self.scenarios.sample(np.random.default_rng(seed), like=self.cfg))

@@ -318,6 +318,12 @@ class ObservationBuilder:
         context = np.setdiff1d(np.arange(self.size), slots.ravel())
         return slots, context
 
+    def speed_column(self) -> int | None:
+        """The observation index of the robot's speed limit over the standard robot's (s_class's
+        first feature): below 1 for a heavy carrier, 1 for a standard robot, so a network can tell
+        the fleet's two classes apart from the observation alone; None without ``use_classes``."""
+        return int(self.part_ends[2]) if self.cfg.obs.use_classes else None
+
     def observe(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
         """(len(rows), n_robots, size) float32 observations of every robot (down robots included)
         of the sites at ``rows``."""

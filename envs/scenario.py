@@ -57,6 +57,11 @@ class Scenario:
         limit = cfg.episode.time_limit or cfg.episode.time_limit_factor * self.completion_lower_bound()
         self.parameters["time_limit"] = np.array(float(limit))
 
+    @property
+    def heavy_carriers(self) -> np.ndarray:
+        """(n_robots,) bool: which robots are the fleet's heavy carriers (the last ``fleet.n_heavy``)."""
+        return np.arange(self.n_robots) >= self.n_robots - self.cfg.fleet.n_heavy
+
     def _default_parameters(self) -> dict[str, np.ndarray]:
         """Value of every parameter field of the state (``reset=False``) but the time limit: the
         config's robot, fleet, energy, block-type and structure numbers for every robot and block.
@@ -65,7 +70,7 @@ class Scenario:
         robot, fleet, energy = cfg.robot, cfg.fleet, cfg.energy
         if fleet.n_heavy > n:
             raise ConfigError(f"env.fleet.n_heavy: must be <= env.n_robots ({n}), got {fleet.n_heavy}")
-        heavy = np.arange(n) >= n - fleet.n_heavy
+        heavy = self.heavy_carriers
         pick = lambda standard, special: np.where(heavy, special, standard).astype(float)  # noqa: E731
         payload = pick(self.structure.block_mass, fleet.heavy_payload)
         block_type = block_types(cfg, self.structure).astype(np.int64)

@@ -20,11 +20,11 @@ FAULTY = load_scenario("site_small", faults={"comm_dropout": 0.3})  # the demons
 
 
 def trainer(run_dir, site=FAULTY, demonstrator="lookahead", n_envs=3, demo_sites=1, demo_frames=0, iterations=2,
-            demo_scenarios="all", **algo):
+            demo_scenarios="all", demo_robots="all", **algo):
     cfg = IQLConfig(eps_frames=500, batch_size=32, updates_per_batch=2, num_cells=32, **algo)
     train = TrainConfig(n_envs=n_envs, steps_per_env=8, iterations=iterations, eval_every=iterations, eval_episodes=1,
                         checkpoint_every=1, progress=False, demonstrator=demonstrator, demo_sites=demo_sites,
-                        demo_frames=demo_frames, demo_scenarios=demo_scenarios)
+                        demo_frames=demo_frames, demo_scenarios=demo_scenarios, demo_robots=demo_robots)
     return Trainer(site, "iql", cfg, PAPER, train, run_dir, loggers=[])
 
 
@@ -63,11 +63,37 @@ def test_heavy_only_demonstrations_play_the_harness_episode_where_a_fleet_has_he
     assert_site0_plays_the_harness_episode(t.env, t.collect_policy, t.env.reset(), heavy, "lookahead")
 
 
-def test_a_run_does_not_resume_with_other_demonstrated_scenarios(tmp_path):
+@pytest.mark.parametrize("field", ["demo_scenarios", "demo_robots"])
+def test_a_run_does_not_resume_with_other_demonstrated_scenarios_or_robots(tmp_path, field):
     heavy = load_scenario("site_small", fleet={"n_heavy": 1})
     trainer(tmp_path, site=heavy, iterations=1).train()
-    with pytest.raises(TrainingError, match=r"train.demo_scenarios differs from this run's \('all', not 'heavy'\)"):
-        trainer(tmp_path, site=heavy, demo_scenarios="heavy").load(tmp_path / "checkpoints" / "last.pt")
+    with pytest.raises(TrainingError, match=rf"train.{field} differs from this run's \('all', not 'heavy'\)"):
+        trainer(tmp_path, site=heavy, **{field: "heavy"}).load(tmp_path / "checkpoints" / "last.pt")
+
+
+def test_heavy_carrier_demonstrations_replace_only_the_heavy_carriers_actions(tmp_path):
+    heavy = load_scenario("site_small", fleet={"n_heavy": 2})
+    carriers = torch.tensor([False] * (heavy.n_robots - 2) + [True, True])
+    everyone = trainer(tmp_path / "all", site=heavy, n_envs=2)
+    t = trainer(tmp_path / "heavy", site=heavy, n_envs=2, demo_robots="heavy")
+    policy, env = t.collect_policy, t.env
+    td, first = env.reset(), everyone.env.reset()
+    overruled = 0  # steps where the demonstrator's choice for a heavy carrier is not the learner's
+    for step in range(6):
+        torch.manual_seed(step)
+        mine = policy(td.clone())
+        torch.manual_seed(step)
+        learner = policy.policy(td.clone())[AGENT_ACTION]
+        if step == 0:  # the same first state as a run that demonstrates every robot: the same demonstrator choices
+            assert torch.equal(td[AGENT_OBSERVATION], first[AGENT_OBSERVATION])
+            torch.manual_seed(step)
+            assert torch.equal(mine[AGENT_ACTION][0, carriers], everyone.collect_policy(first)[AGENT_ACTION][0, carriers])
+        assert torch.equal(mine[AGENT_DEMONSTRATED][0], carriers) and not mine[AGENT_DEMONSTRATED][1].any()
+        assert torch.equal(mine[AGENT_ACTION][0, ~carriers], learner[0, ~carriers])
+        assert torch.equal(mine[AGENT_ACTION][1], learner[1])
+        overruled += not torch.equal(mine[AGENT_ACTION][0, carriers], learner[0, carriers])
+        td = step_mdp(env.step(mine))
+    assert overruled
 
 
 def test_heavy_only_demonstrations_follow_each_drawn_scenario(tmp_path):
@@ -156,7 +182,7 @@ def test_a_run_saved_before_the_demonstration_fields_still_resumes(tmp_path):
     trainer(tmp_path, demonstrator=None).train()
     path = tmp_path / "checkpoints" / "last.pt"
     blob = torch.load(path, weights_only=False)
-    for key in ("demonstrator", "demo_sites", "demo_frames", "demo_scenarios"):
+    for key in ("demonstrator", "demo_sites", "demo_frames", "demo_scenarios", "demo_robots"):
         del blob["meta"]["train_cfg"][key]
     for key in ("demo_weight", "demo_margin"):
         del blob["meta"]["algo_cfg"][key]
@@ -206,6 +232,10 @@ def test_bad_demonstration_settings_are_refused(tmp_path):
         trainer(tmp_path, demo_sites=4)
     with pytest.raises(ConfigError, match=r"train.demo_scenarios: heavy demonstrates only fleets with heavy carriers"):
         trainer(tmp_path, demo_scenarios="heavy")  # FAULTY has none
+    with pytest.raises(ConfigError, match=r"train.demo_robots: heavy demonstrates only fleets with heavy carriers"):
+        trainer(tmp_path, demo_robots="heavy")
+    with pytest.raises(ConfigError, match=r"train.demo_robots: 'light' not allowed \(allowed: all, heavy\)"):
+        validate_command_line("train", ["algo=iql", "env=site_small", "train.demo_robots=light"], False)
     with pytest.raises(ConfigError, match=r"algo.demo_weight: 1 needs demonstrations \(set train.demonstrator\)"):
         trainer(tmp_path, demonstrator=None, demo_weight=1.0)
 

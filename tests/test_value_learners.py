@@ -190,3 +190,62 @@ def test_a_learned_policy_acts_on_one_thread_and_leaves_the_callers_threads_as_t
         assert seen == [1] and torch.get_num_threads() == 2
     finally:
         torch.set_num_threads(before)
+
+
+@pytest.mark.parametrize("name", ["iql", "iql_shared"])
+def test_class_networks_give_each_robot_its_own_class_values_and_gradients(name):
+    """nets: class -- a heavy carrier's values come from the heavy set of networks and a standard
+    robot's from the standard set, read from the robot's relative speed in its observation; a loss
+    on one robot's values moves only its class's networks."""
+    from arl.algos.iql import ByClass
+
+    torch.manual_seed(0)
+    dims = EnvDims(4, 7, 5, 3, slots=((0, 1), (2, 3)), context=(4, 5, 6), speed=4)
+    net = build_qnet(algorithm_config(name, {"encoder": "slots", "nets": "class"}), dims).module
+    assert isinstance(net, ByClass)
+    x = torch.randn(3, 4, 7)
+    x[..., 4] = torch.tensor([1.0, 1.0, 2 / 3, 1.0])  # robot 2 is a heavy carrier
+    heavy = torch.tensor([False, False, True, False])
+    out = net(x)
+    assert torch.equal(out[:, ~heavy], net.standard(x)[:, ~heavy]) and torch.equal(out[:, heavy], net.heavy(x)[:, heavy])
+    assert not torch.allclose(net.standard(x)[:, heavy], net.heavy(x)[:, heavy])
+    out[:, 2].sum().backward()
+    assert all(p.grad is None or not p.grad.any() for p in net.standard.parameters())
+    assert any(p.grad is not None and p.grad.any() for p in net.heavy.parameters())
+    algo = learner(name, dims_with_actions(dims), encoder="slots", nets="class")
+    assert torch.equal(algo.actor()(x), algo.qnet.module(x))  # as it acts (SharedNet for shared sets): the same values
+
+
+def dims_with_actions(dims):
+    """``dims`` with an action spec (a learner needs one)."""
+    from torchrl.data import Categorical, Composite
+
+    from arl.envs.keys import ACTION, GROUP
+
+    spec = Composite({GROUP: Composite({ACTION: Categorical(dims.n_actions, shape=(dims.n_agents,))}, shape=(dims.n_agents,))})
+    return EnvDims(dims.n_agents, dims.n_obs, dims.n_actions, dims.state_size, spec, slots=dims.slots, context=dims.context,
+                   speed=dims.speed)
+
+
+def test_class_networks_read_the_speed_column_the_env_declares_and_need_s_class(tmp_path):
+    from arl.envs.core import BatchCore
+
+    core = BatchCore(load_scenario("site_small", fleet={"n_heavy": 1}, obs={"use_classes": True}))
+    obs = core.reset([0], [0]).observation[0]
+    speed = EnvDims.of(core).speed
+    assert obs[:-1, speed].tolist() == [1.0] * (core.n_robots - 1) and obs[-1, speed] < 1.0
+    assert EnvDims.of(BatchCore(load_scenario("site_small"))).speed is None
+    with pytest.raises(ConfigError, match="algo.nets: 'class' tells the robot classes .* needs env.obs.use_classes: true"):
+        build_qnet(algorithm_config("iql", {"nets": "class"}), EnvDims(2, 5, 5, 3))
+
+
+def test_class_networks_train_with_heavy_carrier_demonstrations_and_play_from_their_checkpoint(tmp_path):
+    from arl.cli import main
+
+    run, env = tmp_path / "run", ["env=site_small", "env.obs.use_classes=true", "env.fleet.n_heavy=1"]
+    assert main(["train", "algo=iql", "algo.encoder=slots", "algo.nets=class", "algo.demo_weight=1.0", *env,
+                 "train.demonstrator=lookahead", "train.demo_robots=heavy", "train.n_envs=2", "train.steps_per_env=8",
+                 "train.iterations=2", "train.eval_every=2", "train.eval_episodes=1", "train.progress=false",
+                 "logger.wandb.mode=disabled", f"output={run}"]) == 0
+    assert main(["benchmark", "algos=[iql]", *env, f"checkpoint={run}/checkpoints/best.pt", "eval.episodes=1",
+                 "eval.progress=false", f"output={tmp_path / 'eval'}"]) == 0
