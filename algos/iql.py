@@ -111,8 +111,9 @@ def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
     ``encoder: slots`` / ``attention`` a :class:`~arl.algos.encoders.SlotQNet` over the env's slot layout."""
     if cfg.nets == "class":
         if dims.speed is None:
-            raise ConfigError("algo.nets: 'class' tells the robot classes from the observation's s_class, "
-                              "which needs env.obs.use_classes: true")
+            raise ConfigError("algo.nets: 'class' tells the robot classes by the relative speed in the observation's "
+                              "s_class, which needs env.obs.use_classes: true and heavy carriers slower than the "
+                              "standard robots (env.fleet.heavy_speed < env.robot.max_speed)")
         net: nn.Module = ByClass(_qnet(cfg, dims), _qnet(cfg, dims), dims.speed)
     else:
         net = _qnet(cfg, dims)

@@ -161,6 +161,12 @@ class SiteConfig:
     episode: EpisodeConfig = section(EpisodeConfig)
 
 
+def slow_heavy_carriers(cfg: SiteConfig) -> bool:
+    """Whether the fleet's heavy carriers, if it has any, are slower than its standard robots (what
+    tells the two classes apart in the observation's s_class)."""
+    return cfg.fleet.n_heavy == 0 or cfg.fleet.heavy_speed < cfg.robot.max_speed
+
+
 def scenario_names() -> list[str]:
     """Names of the scenarios shipped in ``configs/env/``."""
     return shipped("env")

@@ -154,8 +154,9 @@ class MixtureCore:
         return self._cores[0].slot_layout()
 
     def speed_column(self) -> int | None:
-        """The observation index of the robot's relative speed (the same for every draw)."""
-        return self._cores[0].speed_column()
+        """The observation index of the robot's relative speed (the same for every draw); None
+        where some draw's heavy carriers are not slower than its standard robots."""
+        return self._cores[0].speed_column() if self.scenarios.slow_heavy else None
 
     def _draw(self, seed: int | None) -> BatchCore:
         return BatchCore(self.scenarios.sample(np.random.default_rng(seed), like=self.cfg))

@@ -27,7 +27,7 @@ import numpy as np
 import yaml
 
 from ..configs import config_file, shipped
-from .config import ConfigError, SiteConfig, config_to_dict, load_scenario
+from .config import ConfigError, SiteConfig, config_to_dict, load_scenario, slow_heavy_carriers
 from .generators import StructureDistribution, load_distribution
 
 TRAIN_SEEDS = (1000, 2**31)  # generator and schedule seeds of training draws: [lo, hi)
@@ -45,6 +45,7 @@ class ScenarioDistribution:
     choose: Mapping[str, tuple[Any, ...]]
     team_sizes: frozenset[int]  # every n_robots a draw can have
     heavy_fleets: bool  # whether some draw has heavy carriers (fleet.n_heavy > 0)
+    slow_heavy: bool = True  # whether every draw's heavy carriers are slower than its standard robots (observation.slow_heavy_carriers)
 
     def restricted(self, variants: Sequence[int]) -> "ScenarioDistribution":
         """The distribution with only the variants at ``variants`` (distinct indices into its
@@ -99,7 +100,7 @@ def distribution_from_dict(data: Any, where: str) -> ScenarioDistribution:
             raise ConfigError(f"{where}: choose.{path}: not allowed (it sizes the agents' networks)")
         if not values:
             raise ConfigError(f"{where}: choose.{path}: give at least one value")
-    sizes, heavy = set(), False
+    sizes, heavy, slow = set(), False, True
     for i, variant in enumerate(variants):  # every combination the distribution can draw
         for combo in itertools.product(*choose.values()):
             fields = copy.deepcopy(dict(variant))
@@ -112,8 +113,9 @@ def distribution_from_dict(data: Any, where: str) -> ScenarioDistribution:
                 raise ConfigError(f"{where}: variants[{i}] with {picks}: {exc}") from None
             sizes.add(cfg.n_robots)
             heavy |= cfg.fleet.n_heavy > 0
+            slow &= slow_heavy_carriers(cfg)
     return ScenarioDistribution(str(data["name"]), str(data["env"]), load_distribution(str(data["structures"])),
-                                variants, choose, frozenset(sizes), heavy)
+                                variants, choose, frozenset(sizes), heavy, slow)
 
 
 def _read(name_or_path: str | Path, seen: tuple[Path, ...] = ()) -> tuple[dict[str, Any], Path]:

@@ -58,6 +58,9 @@ def test_bad_distributions_name_the_field():
     assert distribution_from_dict({**base, "choose": {"n_robots": [10, 12]}}, "d").team_sizes == {10, 12}
     assert not distribution_from_dict(base, "d").heavy_fleets
     assert distribution_from_dict({**base, "choose": {"fleet.n_heavy": [0, 2]}}, "d").heavy_fleets
+    assert distribution_from_dict({**base, "choose": {"fleet.n_heavy": [0, 2]}}, "d").slow_heavy
+    fast = distribution_from_dict({**base, "choose": {"fleet.n_heavy": [0, 2], "fleet.heavy_speed": [1.0, 1.5]}}, "d")
+    assert fast.heavy_fleets and not fast.slow_heavy  # one draw's heavy carriers are as fast as its standard robots
 
 
 def test_a_distribution_extends_another_and_gives_what_differs(tmp_path):

@@ -228,14 +228,22 @@ def dims_with_actions(dims):
 
 
 def test_class_networks_read_the_speed_column_the_env_declares_and_need_s_class(tmp_path):
-    from arl.envs.core import BatchCore
+    import dataclasses
+
+    from arl.envs.core import BatchCore, MixtureCore
 
     core = BatchCore(load_scenario("site_small", fleet={"n_heavy": 1}, obs={"use_classes": True}))
     obs = core.reset([0], [0]).observation[0]
     speed = EnvDims.of(core).speed
     assert obs[:-1, speed].tolist() == [1.0] * (core.n_robots - 1) and obs[-1, speed] < 1.0
     assert EnvDims.of(BatchCore(load_scenario("site_small"))).speed is None
-    with pytest.raises(ConfigError, match="algo.nets: 'class' tells the robot classes .* needs env.obs.use_classes: true"):
+    as_fast = load_scenario("site_small", fleet={"n_heavy": 1, "heavy_speed": 1.5}, obs={"use_classes": True})
+    assert EnvDims.of(BatchCore(as_fast)).speed is None  # the classes cannot be told apart by speed
+    generalist, classes = load_scenario_distribution("generalist"), load_scenario("site10x100", obs={"use_classes": True})
+    assert EnvDims.of(MixtureCore(classes, generalist)).speed == EnvDims.of(BatchCore(classes)).speed is not None
+    assert EnvDims.of(MixtureCore(classes, dataclasses.replace(generalist, slow_heavy=False))).speed is None
+    with pytest.raises(ConfigError, match=r"algo.nets: 'class' tells .* needs env.obs.use_classes: true and heavy "
+                                          r"carriers slower than the standard robots \(env.fleet.heavy_speed < "):
         build_qnet(algorithm_config("iql", {"nets": "class"}), EnvDims(2, 5, 5, 3))
 
 
