@@ -38,6 +38,8 @@ from torch import nn
 from torchrl.envs.utils import ExplorationType, exploration_type
 from torchrl.modules import EGreedyModule, MultiAgentMLP, QValueModule
 
+from .classes import per_set
+
 T = TypeVar("T")
 ELEMENTWISE = (nn.Tanh, nn.ReLU, nn.ELU, nn.LeakyReLU, nn.Sigmoid, nn.Identity)  # act on each entry alone
 
@@ -155,10 +157,10 @@ def _value_policy_parts(policy: TensorDictModuleBase) -> tuple[TensorDictModule,
 
 def collection_policy(policy: TensorDictModuleBase) -> ExploringQPolicy:
     """A value learner's exploring ``policy`` (Q-network, ``QValueModule``, ``EGreedyModule``) as one
-    :class:`ExploringQPolicy` over the same parameters and exploration state, its network as a
-    :class:`StackedMLP` where :func:`stackable`."""
+    :class:`ExploringQPolicy` over the same parameters and exploration state, its network (each
+    class's set of them with ``algo.nets: class``) as a :class:`StackedMLP` where :func:`stackable`."""
     qnet, qvalue, egreedy = _value_policy_parts(policy)
-    net = StackedMLP(qnet.module) if stackable(qnet.module) else qnet.module
+    net = per_set(qnet.module, lambda n: StackedMLP(n) if stackable(n) else n)
     return ExploringQPolicy(net, qnet, qvalue, egreedy)
 
 

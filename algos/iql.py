@@ -29,15 +29,16 @@ from torchrl.objectives import DQNLoss, HardUpdate, LossModule, SoftUpdate, Valu
 from ..envs.codes import Event
 from ..envs.keys import (AGENT_ACTION, AGENT_ACTION_MASK, AGENT_DEMONSTRATED, AGENT_DONE, AGENT_OBSERVATION, AGENT_PRESENT,
                          AGENT_REWARD, AGENT_TERMINATED, GROUP, event_key)
+from ..envs.config import SLOW_RATIO
 from ..envs.schema import ConfigError, param
+from .classes import ByClass, per_set
 from .collection import EGreedy, collection_policy
 from .encoders import ATTENTION_HEADS, ENCODERS, SLOT_WIDTH_DIVISOR, MultiAgentSlotNet, slot_width
 from .learner import EnvDims, Learner, TrainingError
 from .replay import CompactTensorStorage
 from .returns import UNITS, multi_step
 
-NETS = ("robot", "class")  # algo.nets: one set of networks, or one per robot class
-SLOWER = 1.0 - 1e-6  # a relative speed below this is a heavy carrier's (the standard robot's is exactly 1)
+NETS = ("robot", "class")  # algo.nets: one set of networks, or one per robot class (algos/classes.py)
 ACTION_VALUE = (GROUP, "action_value")
 CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
 ELAPSED = ("next", *event_key(Event.ELAPSED))  # a transition's simulated seconds, shaped like the per-robot reward: gamma's exponent under discounting: time
@@ -47,7 +48,7 @@ DISCOUNT_EXPONENT = "discount_exponent"  # beside the reward a multi-step target
 @dataclass
 class IQLConfig:
     share_params: bool = False  # one network for all robots (iql_shared) instead of one each
-    nets: str = param("robot", choices=NETS)  # robot: the networks above | class: a set of them per robot class (standard robots, heavy carriers), told apart by the observation's relative speed (env.obs.use_classes)
+    nets: str = param("robot", choices=NETS)  # robot: the networks above | class: a set of them per robot class (standard robots, heavy carriers), told apart by the observation's relative speed (algos/classes.py)
     depth: int = param(2, ge=1, le=8)  # hidden layers
     num_cells: int = param(128, ge=4, le=4096)  # units per hidden layer
     lr: float = param(1e-3, ge=1e-7, le=1.0)  # Adam learning rate
@@ -88,32 +89,15 @@ class SharedNet(nn.Module):
             return self.net._empty_net(x)
 
 
-class ByClass(nn.Module):
-    """Two sets of Q-networks, one per robot class: each robot's values come from ``standard``
-    unless its observation's relative speed (column ``speed``) marks it a heavy carrier, then from
-    ``heavy``. What a heavy carrier learns (e.g. by imitating a demonstrator) cannot change how the
-    same robot index acts as a standard robot in another fleet; the class is read from the robot's
-    own observation, so it acts on board as before. Both sets run on every row (the outputs of
-    the other class are discarded, and get no gradient)."""
-
-    def __init__(self, standard: nn.Module, heavy: nn.Module, speed: int) -> None:
-        super().__init__()
-        self.standard, self.heavy, self.speed = standard, heavy, speed
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        heavy = x[..., self.speed : self.speed + 1] < SLOWER
-        return torch.where(heavy, self.heavy(x), self.standard(x))
-
-
 def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
     """The robots' Q-networks: observation -> action values, one per robot unless shared (and
-    with ``nets: class`` one such set per robot class, :class:`ByClass`); an MLP, or with
+    with ``nets: class`` one such set per robot class, :class:`~arl.algos.classes.ByClass`); an MLP, or with
     ``encoder: slots`` / ``attention`` a :class:`~arl.algos.encoders.SlotQNet` over the env's slot layout."""
     if cfg.nets == "class":
         if dims.speed is None:
             raise ConfigError("algo.nets: 'class' tells the robot classes by the relative speed in the observation's "
                               "s_class, which needs env.obs.use_classes: true and heavy carriers slower than the "
-                              "standard robots (env.fleet.heavy_speed < env.robot.max_speed)")
+                              f"standard robots (env.fleet.heavy_speed < {SLOW_RATIO} x env.robot.max_speed)")
         net: nn.Module = ByClass(_qnet(cfg, dims), _qnet(cfg, dims), dims.speed)
     else:
         net = _qnet(cfg, dims)
@@ -294,10 +278,7 @@ class ValueLearner(Learner):
     def actor(self) -> nn.Module:
         """The Q-network; a shared one as :class:`SharedNet`, which runs on any team (the trainer
         evaluates an agent trained over several team sizes on each)."""
-        net = self.qnet.module
-        if isinstance(net, ByClass):
-            return ByClass(_acting(net.standard), _acting(net.heavy), net.speed)
-        return _acting(net)
+        return per_set(self.qnet.module, _acting)
 
     def actor_state(self) -> dict[str, Any]:
         return self.qnet.state_dict()
@@ -310,6 +291,10 @@ class ValueLearner(Learner):
                 f"checkpoint: {path} holds {trained.n_agents} independent networks, this env has {env.n_agents} robots "
                 "(independent networks need the same team size; shared ones run on any)"
             )
+        if cfg.nets == "class" and env.speed is None:
+            raise ConfigError(f"checkpoint: {path} holds class networks (algo.nets: class), which read the robot's relative "
+                              "speed in its observation: this env needs env.obs.use_classes: true and heavy carriers "
+                              f"slower than {SLOW_RATIO} x the standard robots' speed")
         qnet = build_qnet(cfg, env)
         qnet.load_state_dict(state)
         return qnet.module

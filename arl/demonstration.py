@@ -8,13 +8,14 @@ demonstrated one may end past ``demo_frames``). Each demonstrated site plays as 
 in the evaluation harness: the method sees the same read-only
 :class:`~arl.algos.base.DecisionContext` and is reset at every episode with the harness's policy
 seed for that episode's site seed, so a demonstrated episode is the episode ``arl benchmark``
-would play with that seed. With ``train.demo_scenarios: heavy`` a demonstrated site is
+would play with that seed (with ``demo_robots: all``). With ``train.demo_scenarios: heavy`` a demonstrated site is
 demonstrated only in the episodes whose scenario has heavy carriers (``fleet.n_heavy > 0``); in
 its other episodes the learner acts there as on every other site, so the demonstrator teaches
 where the learner trails it (heterogeneous fleets) and nowhere else. With ``train.demo_robots:
 heavy`` only the heavy carriers of a demonstrated episode take the demonstrator's actions (the
 standard robots act by the learner there too), so that with ``algo.nets: class`` the standard
-robots' networks never imitate. Every frame carries
+robots' networks never imitate; a centralized demonstrator then plans as if the standard robots
+followed it too, which they do not. Every frame carries
 ``("agents", "demonstrated")``: true for the demonstrated robots, so a learner can add a
 supervised term on them (the large-margin loss of DQfD, Hester et al., AAAI 2018:
 ``algo.demo_weight``) while its TD loss

@@ -161,10 +161,13 @@ class SiteConfig:
     episode: EpisodeConfig = section(EpisodeConfig)
 
 
+SLOW_RATIO = 0.999  # heavy carriers slower than this share of the standard robots' speed can be told apart by it
+
+
 def slow_heavy_carriers(cfg: SiteConfig) -> bool:
-    """Whether the fleet's heavy carriers, if it has any, are slower than its standard robots (what
-    tells the two classes apart in the observation's s_class)."""
-    return cfg.fleet.n_heavy == 0 or cfg.fleet.heavy_speed < cfg.robot.max_speed
+    """Whether the fleet's heavy carriers, if it has any, are slower than :data:`SLOW_RATIO` of its
+    standard robots' speed (what tells the two classes apart in the observation's s_class)."""
+    return cfg.fleet.n_heavy == 0 or cfg.fleet.heavy_speed < SLOW_RATIO * cfg.robot.max_speed
 
 
 def scenario_names() -> list[str]:

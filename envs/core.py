@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from .codes import EVENT_NAMES
-from .config import SiteConfig
+from .config import SiteConfig, slow_heavy_carriers
 from .observation import OWN_FEATURES, ObservationBuilder
 from .site import Site, episode_ends, step_sites
 from .store import SiteStore
@@ -73,8 +73,9 @@ class BatchCore:
         return self.obs.slot_layout()
 
     def speed_column(self) -> int | None:
-        """The observation index of the robot's relative speed (``ObservationBuilder.speed_column``)."""
-        return self.obs.speed_column()
+        """The observation index of the robot's relative speed (``ObservationBuilder.speed_column``),
+        which tells its class; None where it cannot (the heavy carriers are not slower)."""
+        return self.obs.speed_column() if slow_heavy_carriers(self.cfg) else None
 
     def _transition(self, rows: np.ndarray, counters: np.ndarray) -> Transition:
         """The transition of the sites at ``rows`` whose event counters are ``counters``
@@ -156,7 +157,7 @@ class MixtureCore:
     def speed_column(self) -> int | None:
         """The observation index of the robot's relative speed (the same for every draw); None
         where some draw's heavy carriers are not slower than its standard robots."""
-        return self._cores[0].speed_column() if self.scenarios.slow_heavy else None
+        return self._cores[0].obs.speed_column() if self.scenarios.slow_heavy else None
 
     def _draw(self, seed: int | None) -> BatchCore:
         return BatchCore(self.scenarios.sample(np.random.default_rng(seed), like=self.cfg))

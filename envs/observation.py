@@ -19,7 +19,7 @@ from typing import Protocol, Sequence
 import numpy as np
 
 from .codes import DOWN, N_STATUS, BlockState
-from .config import ConfigError, slow_heavy_carriers
+from .config import ConfigError
 from . import foresight
 from .jit import njit
 from .store import GLOBAL_HEAD, SiteStore, global_vectors
@@ -320,10 +320,10 @@ class ObservationBuilder:
 
     def speed_column(self) -> int | None:
         """The observation index of the robot's speed limit over the standard robot's (s_class's
-        first feature): below 1 for a heavy carrier, 1 for a standard robot, so a network can tell
-        the fleet's two classes apart from the observation alone; None without ``use_classes`` or
-        where heavy carriers are not slower (``fleet.heavy_speed`` >= ``robot.max_speed``)."""
-        return int(self.part_ends[2]) if self.cfg.obs.use_classes and slow_heavy_carriers(self.cfg) else None
+        first feature): 1 for a standard robot, below 1 for a heavy carrier; None without
+        ``use_classes``. Whether it tells the classes apart depends on the fleets
+        (:func:`~arl.envs.config.slow_heavy_carriers`), which the cores check."""
+        return int(self.part_ends[2]) if self.cfg.obs.use_classes else None
 
     def observe(self, rows: Sequence[int] | np.ndarray) -> np.ndarray:
         """(len(rows), n_robots, size) float32 observations of every robot (down robots included)

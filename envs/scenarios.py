@@ -45,7 +45,7 @@ class ScenarioDistribution:
     choose: Mapping[str, tuple[Any, ...]]
     team_sizes: frozenset[int]  # every n_robots a draw can have
     heavy_fleets: bool  # whether some draw has heavy carriers (fleet.n_heavy > 0)
-    slow_heavy: bool = True  # whether every draw's heavy carriers are slower than its standard robots (observation.slow_heavy_carriers)
+    slow_heavy: bool  # whether every draw's heavy carriers are slower than its standard robots (config.slow_heavy_carriers)
 
     def restricted(self, variants: Sequence[int]) -> "ScenarioDistribution":
         """The distribution with only the variants at ``variants`` (distinct indices into its

@@ -96,10 +96,12 @@ def test_heavy_carrier_demonstrations_replace_only_the_heavy_carriers_actions(tm
     assert overruled
 
 
-def test_heavy_only_demonstrations_follow_each_drawn_scenario(tmp_path):
+@pytest.mark.parametrize("demo_scenarios, demo_robots", [("heavy", "all"), ("all", "heavy")])
+def test_heavy_only_demonstrations_follow_each_drawn_scenario(tmp_path, demo_scenarios, demo_robots):
     cfg = IQLConfig(eps_frames=500, batch_size=32, updates_per_batch=1, num_cells=32)
     train = TrainConfig(n_envs=1, steps_per_env=8, iterations=1, eval_episodes=1, progress=False, seed=0,
-                        scenarios="generalist", demonstrator="lookahead", demo_sites=1, demo_scenarios="heavy")
+                        scenarios="generalist", demonstrator="lookahead", demo_sites=1, demo_scenarios=demo_scenarios,
+                        demo_robots=demo_robots)
     t = Trainer(load_scenario("site10x100"), "iql", cfg, PAPER, train, tmp_path, loggers=[])
     env, policy = t.env, t.collect_policy
     td, seen = env.reset(), []
@@ -112,7 +114,8 @@ def test_heavy_only_demonstrations_follow_each_drawn_scenario(tmp_path):
             break
         if seen[-1]:
             td = policy(td)
-            assert td[AGENT_DEMONSTRATED][0].all()
+            carriers = torch.from_numpy(site.scenario.heavy_carriers)
+            assert torch.equal(td[AGENT_DEMONSTRATED][0], carriers if demo_robots == "heavy" else torch.ones_like(carriers))
             assert policy._seeds[0] == env.base_env.running_seed(0)  # reset for this episode
         else:
             for _ in range(3):  # the learner acts: its own exploring actions, nothing flagged
@@ -122,8 +125,8 @@ def test_heavy_only_demonstrations_follow_each_drawn_scenario(tmp_path):
                 assert torch.equal(mine[AGENT_ACTION], policy.policy(td.clone())[AGENT_ACTION])
                 assert not mine[AGENT_DEMONSTRATED].any()
                 td = step_mdp(env.step(mine))
-    # a heavy episode after one the learner played: demonstrated from its first decision, as the harness plays it
-    assert_site0_plays_the_harness_episode(env, policy, td, site.cfg, "lookahead")
+    if demo_robots == "all":  # a heavy episode after one the learner played: demonstrated from its first decision, as the harness plays it
+        assert_site0_plays_the_harness_episode(env, policy, td, site.cfg, "lookahead")
 
 
 def test_on_a_padded_env_the_demonstrator_plays_the_drawn_team_and_flags_only_its_robots(tmp_path):

@@ -1,15 +1,21 @@
 """The value learners' options: the semi-MDP discount, the loss over present robots of a padded env
 (several team sizes), and the shared network on any team."""
 
+import dataclasses
+
 import pytest
 import torch
 
-from arl.algos.iql import IQL, SharedNet, build_qnet
+from arl.algos.classes import ByClass
+from arl.algos.iql import ACTION_VALUE, IQL, SharedNet, build_qnet
+from arl.algos.learned import LearnedPolicy
 from arl.algos.learner import EnvDims
 from arl.algos.qmix import Mixer
+from arl.cli import main, validate_command_line
 from arl.envs.codes import Event
 from arl.envs.config import ConfigError, load_scenario
-from arl.envs.keys import AGENT_PRESENT, AGENT_REWARD, AGENT_TERMINATED, event_key
+from arl.envs.core import BatchCore, MixtureCore
+from arl.envs.keys import AGENT_ACTION_MASK, AGENT_OBSERVATION, AGENT_PRESENT, AGENT_REWARD, AGENT_TERMINATED, event_key
 from arl.envs.scenarios import load_scenario_distribution
 from arl.envs.torchrl_env import ConstructionTorchEnv
 from arl.registry import algorithm_config
@@ -17,10 +23,13 @@ from arl.transforms import with_reward
 from arl.envs.rewards import reward_config
 
 
-def env_and_dims(scenarios=None):
-    """Two sites with the hierarchical reward, and their dims."""
-    base = ConstructionTorchEnv(load_scenario("site10x100"), batch_size=(2,), scenarios=scenarios)
-    env = with_reward(base, reward_config("hierarchical"))
+HEAVY = load_scenario("site10x100", fleet={"n_heavy": 2}, obs={"use_classes": True})  # robots 8 and 9 are heavy carriers
+
+
+def env_and_dims(scenarios=None, site=None, team=False):
+    """Two sites with the hierarchical reward (and with ``team`` the root team reward), and their dims."""
+    base = ConstructionTorchEnv(site or load_scenario("site10x100"), batch_size=(2,), scenarios=scenarios)
+    env = with_reward(base, reward_config("hierarchical"), team)
     env.set_seed(1)
     return env, EnvDims.of(base.core, env.full_action_spec_unbatched)
 
@@ -193,63 +202,72 @@ def test_a_learned_policy_acts_on_one_thread_and_leaves_the_callers_threads_as_t
 
 
 @pytest.mark.parametrize("name", ["iql", "iql_shared"])
-def test_class_networks_give_each_robot_its_own_class_values_and_gradients(name):
-    """nets: class -- a heavy carrier's values come from the heavy set of networks and a standard
-    robot's from the standard set, read from the robot's relative speed in its observation; a loss
-    on one robot's values moves only its class's networks."""
-    from arl.algos.iql import ByClass
-
+@pytest.mark.parametrize("encoder", ["mlp", "slots"])
+def test_class_networks_give_each_robot_its_own_class_values_and_gradients(name, encoder):
+    """nets: class -- a heavy carrier's values come from the heavy set and a standard robot's (and
+    an absent slot's, whose observation is zero) from the standard set, by the relative speed in
+    the observation; a loss on one class's rows moves only that class's networks."""
     torch.manual_seed(0)
     dims = EnvDims(4, 7, 5, 3, slots=((0, 1), (2, 3)), context=(4, 5, 6), speed=4)
-    net = build_qnet(algorithm_config(name, {"encoder": "slots", "nets": "class"}), dims).module
+    net = build_qnet(algorithm_config(name, {"encoder": encoder, "nets": "class"}), dims).module
     assert isinstance(net, ByClass)
     x = torch.randn(3, 4, 7)
     x[..., 4] = torch.tensor([1.0, 1.0, 2 / 3, 1.0])  # robot 2 is a heavy carrier
+    x[2, 3] = 0.0  # an absent slot of a padded env
     heavy = torch.tensor([False, False, True, False])
     out = net(x)
     assert torch.equal(out[:, ~heavy], net.standard(x)[:, ~heavy]) and torch.equal(out[:, heavy], net.heavy(x)[:, heavy])
     assert not torch.allclose(net.standard(x)[:, heavy], net.heavy(x)[:, heavy])
-    out[:, 2].sum().backward()
-    assert all(p.grad is None or not p.grad.any() for p in net.standard.parameters())
-    assert any(p.grad is not None and p.grad.any() for p in net.heavy.parameters())
-    algo = learner(name, dims_with_actions(dims), encoder="slots", nets="class")
-    assert torch.equal(algo.actor()(x), algo.qnet.module(x))  # as it acts (SharedNet for shared sets): the same values
+    for rows, moved, still in ((heavy, net.heavy, net.standard), (~heavy, net.standard, net.heavy)):
+        net.zero_grad(set_to_none=True)
+        net(x)[:, rows].sum().backward()
+        assert all(p.grad is None or not p.grad.any() for p in still.parameters())
+        assert any(p.grad is not None and p.grad.any() for p in moved.parameters())
 
 
-def dims_with_actions(dims):
-    """``dims`` with an action spec (a learner needs one)."""
-    from torchrl.data import Categorical, Composite
+@pytest.mark.parametrize("name", ["iql", "iql_shared", "vdn", "qmix"])
+@pytest.mark.parametrize("encoder", ["mlp", "slots"])
+def test_class_networks_collect_act_and_update_on_a_heavy_fleet(name, encoder):
+    """The collection policy (each set stacked where it can be) and the acting network give the
+    routed network's values on a fleet with heavy carriers; every value learner updates with them."""
+    env, dims = env_and_dims(site=HEAVY, team=name in ("vdn", "qmix"))
+    assert dims.speed is not None
+    algo = learner(name, dims, encoder=encoder, nets="class")
+    data = frames(env, algo, steps=8)
+    obs = data[AGENT_OBSERVATION]
+    assert (obs[:, 8:, dims.speed] < 1).all() and (obs[:, :8, dims.speed] == 1).all()
+    with torch.no_grad():
+        values, heavy = algo.qnet.module(obs), algo.qnet.module.heavy(obs)
+        legal = data[AGENT_ACTION_MASK]  # the collected values of illegal actions are masked out
+        assert torch.allclose(data[ACTION_VALUE][legal], values[legal], atol=1e-5)
+        assert torch.equal(values[:, 8:], heavy[:, 8:]) and not torch.allclose(values[:, :8], heavy[:, :8])
+        assert torch.allclose(algo.actor()(obs), values, atol=1e-5)
+    algo.observe(data)
+    assert set(algo.update()) >= {"train/loss"}
 
-    from arl.envs.keys import ACTION, GROUP
 
-    spec = Composite({GROUP: Composite({ACTION: Categorical(dims.n_actions, shape=(dims.n_agents,))}, shape=(dims.n_agents,))})
-    return EnvDims(dims.n_agents, dims.n_obs, dims.n_actions, dims.state_size, spec, slots=dims.slots, context=dims.context,
-                   speed=dims.speed)
-
-
-def test_class_networks_read_the_speed_column_the_env_declares_and_need_s_class(tmp_path):
-    import dataclasses
-
-    from arl.envs.core import BatchCore, MixtureCore
-
+def test_class_networks_read_the_speed_column_the_env_declares_and_need_slower_heavy_carriers():
     core = BatchCore(load_scenario("site_small", fleet={"n_heavy": 1}, obs={"use_classes": True}))
     obs = core.reset([0], [0]).observation[0]
     speed = EnvDims.of(core).speed
     assert obs[:-1, speed].tolist() == [1.0] * (core.n_robots - 1) and obs[-1, speed] < 1.0
     assert EnvDims.of(BatchCore(load_scenario("site_small"))).speed is None
-    as_fast = load_scenario("site_small", fleet={"n_heavy": 1, "heavy_speed": 1.5}, obs={"use_classes": True})
-    assert EnvDims.of(BatchCore(as_fast)).speed is None  # the classes cannot be told apart by speed
+    for heavy_speed in (1.5, 1.5 * (1 - 1e-7)):  # as fast, or too nearly as fast to tell apart
+        as_fast = load_scenario("site_small", fleet={"n_heavy": 1, "heavy_speed": heavy_speed}, obs={"use_classes": True})
+        assert EnvDims.of(BatchCore(as_fast)).speed is None
     generalist, classes = load_scenario_distribution("generalist"), load_scenario("site10x100", obs={"use_classes": True})
     assert EnvDims.of(MixtureCore(classes, generalist)).speed == EnvDims.of(BatchCore(classes)).speed is not None
+    fast_base = load_scenario("site10x100", obs={"use_classes": True}, fleet={"n_heavy": 1, "heavy_speed": 2.0})
+    assert EnvDims.of(MixtureCore(fast_base, generalist)).speed is not None  # the draws' fleets count, not the base's
     assert EnvDims.of(MixtureCore(classes, dataclasses.replace(generalist, slow_heavy=False))).speed is None
     with pytest.raises(ConfigError, match=r"algo.nets: 'class' tells .* needs env.obs.use_classes: true and heavy "
-                                          r"carriers slower than the standard robots \(env.fleet.heavy_speed < "):
+                                          r"carriers slower than the standard robots \(env.fleet.heavy_speed < 0.999 x "):
         build_qnet(algorithm_config("iql", {"nets": "class"}), EnvDims(2, 5, 5, 3))
+    with pytest.raises(ConfigError, match=r"algo.nets: 'mixed' not allowed \(allowed: robot, class\)"):
+        validate_command_line("train", ["algo=iql", "env=site_small", "algo.nets=mixed"], False)
 
 
 def test_class_networks_train_with_heavy_carrier_demonstrations_and_play_from_their_checkpoint(tmp_path):
-    from arl.cli import main
-
     run, env = tmp_path / "run", ["env=site_small", "env.obs.use_classes=true", "env.fleet.n_heavy=1"]
     assert main(["train", "algo=iql", "algo.encoder=slots", "algo.nets=class", "algo.demo_weight=1.0", *env,
                  "train.demonstrator=lookahead", "train.demo_robots=heavy", "train.n_envs=2", "train.steps_per_env=8",
@@ -257,3 +275,9 @@ def test_class_networks_train_with_heavy_carrier_demonstrations_and_play_from_th
                  "logger.wandb.mode=disabled", f"output={run}"]) == 0
     assert main(["benchmark", "algos=[iql]", *env, f"checkpoint={run}/checkpoints/best.pt", "eval.episodes=1",
                  "eval.progress=false", f"output={tmp_path / 'eval'}"]) == 0
+    best, cfg = run / "checkpoints" / "best.pt", algorithm_config("iql", {})
+    site = load_scenario("site_small", obs={"use_classes": True}, fleet={"n_heavy": 1})
+    assert isinstance(LearnedPolicy.from_checkpoint(best, IQL, type(cfg), EnvDims.of(BatchCore(site))).net, ByClass)
+    as_fast = load_scenario("site_small", obs={"use_classes": True}, fleet={"n_heavy": 1, "heavy_speed": 1.5})
+    with pytest.raises(ConfigError, match=rf"checkpoint: {best} holds class networks \(algo.nets: class\)"):
+        LearnedPolicy.from_checkpoint(best, IQL, type(cfg), EnvDims.of(BatchCore(as_fast)))

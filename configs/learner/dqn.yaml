@@ -18,7 +18,7 @@ batch_size: 256  # transitions per update
 buffer_size: 50000  # replay capacity
 updates_per_batch: 8  # updates per collected batch
 max_grad_norm: 10.0  # gradient clipping
-nets: robot  # robot: the networks above | class: one set of them per robot class (standard, heavy carrier), told by the robot's relative speed in its observation (needs env.obs.use_classes)
+nets: robot  # robot: the networks above | class: one set of them per robot class (standard, heavy carrier), told by the robot's relative speed in its observation (needs env.obs.use_classes and env.fleet.heavy_speed < 0.999 x env.robot.max_speed)
 encoder: mlp  # mlp: over the flat observation | slots: one encoder shared by the K task slots | attention: slots + self-attention over them (algos/encoders.py)
 n_step: 1  # steps (of n_step_unit) a target sums rewards over before it bootstraps (algos/returns.py)
 n_step_unit: epoch  # epoch: the site's decision epochs | decision: the robot's own decisions (iql, iql_shared)
