@@ -8,20 +8,20 @@ demonstrated one may end past ``demo_frames``). Each demonstrated site plays as 
 in the evaluation harness: the method sees the same read-only
 :class:`~arl.algos.base.DecisionContext` and is reset at every episode with the harness's policy
 seed for that episode's site seed, so a demonstrated episode is the episode ``arl benchmark``
-would play with that seed (with ``demo_robots: all``). With ``train.demo_scenarios: heavy`` a demonstrated site is
-demonstrated only in the episodes whose scenario has heavy carriers (``fleet.n_heavy > 0``); in
-its other episodes the learner acts there as on every other site, so the demonstrator teaches
-where the learner trails it (heterogeneous fleets) and nowhere else. With ``train.demo_robots:
-heavy`` only the heavy carriers of a demonstrated episode take the demonstrator's actions (the
-standard robots act by the learner there too), so that with ``algo.nets: class`` the standard
-robots' networks never imitate; a centralized demonstrator then plans as if the standard robots
-followed it too, which they do not. Every frame carries
+would play with that seed (with ``demo_robots: all``). With ``train.demo_scenarios: heavy`` a
+demonstrated site is demonstrated only in the episodes whose scenario has heavy carriers
+(``fleet.n_heavy > 0``); in its other episodes the learner acts there as on every other site, so
+the demonstrator teaches where the learner trails it (heterogeneous fleets) and nowhere else.
+With ``train.demo_robots: heavy`` only the heavy carriers of a demonstrated episode take the
+demonstrator's actions (the standard robots act by the learner there too), so that with
+``algo.nets: class`` the standard robots' networks never imitate; a centralized demonstrator then
+plans as if the standard robots followed it too, which they do not. Every frame carries
 ``("agents", "demonstrated")``: true for the demonstrated robots, so a learner can add a
 supervised term on them (the large-margin loss of DQfD, Hester et al., AAAI 2018:
-``algo.demo_weight``) while its TD loss
-learns from them off-policy like from any other transition. Demonstrated robots keep the learner's
-action values for its own choice in the frame (no loss reads them; both recompute). Epsilon
-anneals over all frames, and ``train/return_per_step`` averages over both kinds of site.
+``algo.demo_weight``) while its TD loss learns from them off-policy like from any other
+transition. Demonstrated robots keep the learner's action values for its own choice in the frame
+(no loss reads them; both recompute). Epsilon anneals over all frames, and
+``train/return_per_step`` averages over both kinds of site.
 
 Centralized training, decentralized execution: the demonstrator may be centralized (it only
 shapes the data); the trained agents still act on their own observations.
