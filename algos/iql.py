@@ -39,6 +39,8 @@ from .replay import CompactTensorStorage
 from .returns import UNITS, multi_step
 
 NETS = ("robot", "class")  # algo.nets: one set of networks, or one per robot class (algos/classes.py)
+CLASS_NEEDS = (f"env.obs.use_classes: true and heavy carriers slower than the standard robots "
+               f"(env.fleet.heavy_speed < {SLOW_RATIO} x env.robot.max_speed)")  # what nets: class reads the class from
 ACTION_VALUE = (GROUP, "action_value")
 CHOSEN_ACTION_VALUE = (GROUP, "chosen_action_value")
 ELAPSED = ("next", *event_key(Event.ELAPSED))  # a transition's simulated seconds, shaped like the per-robot reward: gamma's exponent under discounting: time
@@ -95,9 +97,8 @@ def build_qnet(cfg: IQLConfig, dims: EnvDims) -> TensorDictModule:
     ``encoder: slots`` / ``attention`` a :class:`~arl.algos.encoders.SlotQNet` over the env's slot layout."""
     if cfg.nets == "class":
         if dims.speed is None:
-            raise ConfigError("algo.nets: 'class' tells the robot classes by the relative speed in the observation's "
-                              "s_class, which needs env.obs.use_classes: true and heavy carriers slower than the "
-                              f"standard robots (env.fleet.heavy_speed < {SLOW_RATIO} x env.robot.max_speed)")
+            raise ConfigError(f"algo.nets: 'class' tells the robot classes by the relative speed in the observation's "
+                              f"s_class, which needs {CLASS_NEEDS}")
         net: nn.Module = ByClass(_qnet(cfg, dims), _qnet(cfg, dims), dims.speed)
     else:
         net = _qnet(cfg, dims)
@@ -293,8 +294,7 @@ class ValueLearner(Learner):
             )
         if cfg.nets == "class" and env.speed is None:
             raise ConfigError(f"checkpoint: {path} holds class networks (algo.nets: class), which read the robot's relative "
-                              "speed in its observation: this env needs env.obs.use_classes: true and heavy carriers "
-                              f"slower than {SLOW_RATIO} x the standard robots' speed")
+                              f"speed in its observation: this env needs {CLASS_NEEDS}")
         qnet = build_qnet(cfg, env)
         qnet.load_state_dict(state)
         return qnet.module
