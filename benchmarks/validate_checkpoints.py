@@ -12,16 +12,19 @@ own observation settings (from its meta). With ``--per-scenario PATH`` it also p
 heavy carriers, supply) with every player's figure, and writes every episode's row to ``PATH``:
 where a learner loses to the classical methods, on which kinds of scenario. With ``--variants
 4,5`` it draws from only those variants of the distribution (a validation set of one kind of
-scenario, such as heterogeneous fleets). ``--fresh`` plays the generalists' fresh validation sets
-(:data:`FRESH_SETS`, 40 scenarios in three sets) in turn instead of one set, each set's episodes
-into ``PATH``'s name with ``_SEED`` added. ``--select OUT`` copies the checkpoint with the lowest
-mean normalized censored TCT on the set to ``OUT``: model selection among a run's kept policies
-(``train.keep_evaluated``) on a set other than the fresh ones, which stay for the decision.
+scenario, such as heterogeneous fleets). ``--fresh [NAME]`` plays one of the generalists' decision
+sets (:data:`DECISION_SETS`: ``fresh40``, the default, 40 scenarios in three sets; ``fresh96``, 96
+scenarios) set by set instead of one set, each set's episodes into ``PATH``'s name with ``_SEED``
+added. ``--select OUT`` copies the checkpoint with the lowest mean normalized censored TCT on the
+set to ``OUT``: model selection among a run's kept policies (``train.keep_evaluated``) on a set
+other than the decision sets, which stay for the decisions.
 
     python benchmarks/validate_checkpoints.py --distribution generalist_teams \\
         --checkpoints runs/a/checkpoints/best.pt runs/b/checkpoints/best.pt --methods greedy,lookahead
     python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints best.pt --fresh \\
         --per-scenario results/generalist/selection/marginal/fresh_LABEL.csv
+    python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints best.pt --fresh fresh96 \\
+        --methods lookahead --per-scenario results/generalist/selection/fresh96/LABEL.csv
     python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints RUN/checkpoints/eval_*.pt \\
         --scenarios 48 --episodes 1 --seed 50000 --select RUN/checkpoints/selected.pt
 """
@@ -58,9 +61,13 @@ class ValidationSet(NamedTuple):
     episodes: int
 
 
-# the generalists' fresh validation scenarios (results/generalist/selection/): seeds that no run
-# validates on during training (train.eval_seed) and that never draw the test split
-FRESH_SETS = (ValidationSet(20_000, 8, 5), ValidationSet(30_000, 16, 5), ValidationSet(40_000, 16, 4))
+# the generalists' decision sets (results/generalist/selection/): seeds that no run validates on
+# during training (train.eval_seed), that no selection uses and that never draw the test split.
+# fresh40 decided the screens up to class_nets; fresh96 (first used by class_nets_more) those after
+DECISION_SETS = {
+    "fresh40": (ValidationSet(20_000, 8, 5), ValidationSet(30_000, 16, 5), ValidationSet(40_000, 16, 4)),
+    "fresh96": (ValidationSet(60_000, 96, 2),),
+}
 DEFAULT_SET = ValidationSet(20_000, 8, 5)  # what --seed, --scenarios and --episodes default to
 
 
@@ -190,8 +197,9 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=None, help=f"episodes on each (default {DEFAULT_SET.episodes})")
     parser.add_argument("--seed", type=int, default=None,
                         help=f"draws the scenarios and the episode seeds (default {DEFAULT_SET.seed})")
-    parser.add_argument("--fresh", action="store_true",
-                        help="play the fresh validation sets FRESH_SETS instead of --scenarios/--episodes/--seed")
+    parser.add_argument("--fresh", nargs="?", const="fresh40", default=None, choices=sorted(DECISION_SETS),
+                        help="play this decision set of DECISION_SETS (default fresh40) instead of "
+                             "--scenarios/--episodes/--seed")
     parser.add_argument("--params-suite", default="allocation", help="the suite whose chosen parameters the methods play with")
     parser.add_argument("--variants", type=variant_indices, default=None,
                         help="comma-separated indices of the distribution's variants to draw from (default: all)")
@@ -205,14 +213,14 @@ def main() -> None:
         parser.error(f"--per-scenario: folder {args.per_scenario.parent} does not exist")
     given = {k: v for k, v in (("seed", args.seed), ("scenarios", args.scenarios), ("episodes", args.episodes)) if v is not None}
     if args.fresh and given:
-        parser.error("--fresh: plays FRESH_SETS; leave out --scenarios, --episodes and --seed")
+        parser.error(f"--fresh: plays the decision set {args.fresh}; leave out --scenarios, --episodes and --seed")
     if args.select is not None and args.fresh:
-        parser.error("--select: chooses on one set; the fresh sets are kept for the decision, leave out --fresh")
+        parser.error("--select: chooses on one set; the decision sets are kept for the decisions, leave out --fresh")
     if args.select is not None and args.select.exists():
         parser.error(f"--select: {args.select} exists; give a new file")
     if args.select is not None and not args.select.parent.is_dir():
         parser.error(f"--select: folder {args.select.parent} does not exist")
-    sets = FRESH_SETS if args.fresh else (DEFAULT_SET._replace(**given),)
+    sets = DECISION_SETS[args.fresh] if args.fresh else (DEFAULT_SET._replace(**given),)
     try:
         for vset in sets:
             if args.fresh:

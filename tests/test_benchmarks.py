@@ -156,8 +156,8 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
     assert "--select: folder" in capsys.readouterr().err
-    monkeypatch.setattr(validate_checkpoints, "FRESH_SETS", (validate_checkpoints.ValidationSet(3, 2, 1),
-                                                             validate_checkpoints.ValidationSet(5, 1, 1)))
+    monkeypatch.setitem(validate_checkpoints.DECISION_SETS, "fresh40", (validate_checkpoints.ValidationSet(3, 2, 1),
+                                                                         validate_checkpoints.ValidationSet(5, 1, 1)))
     monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
                                       str(run / "checkpoints" / "best.pt"), "--methods", "greedy", "--fresh",
                                       "--per-scenario", str(out)])
@@ -172,7 +172,17 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     monkeypatch.setattr(sys, "argv", [*sys.argv, "--seed", "3"])
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
-    assert "--fresh: plays FRESH_SETS; leave out --scenarios, --episodes and --seed" in capsys.readouterr().err
+    assert "--fresh: plays the decision set fresh40; leave out --scenarios, --episodes and --seed" in capsys.readouterr().err
+    monkeypatch.setitem(validate_checkpoints.DECISION_SETS, "fresh96", (validate_checkpoints.ValidationSet(7, 1, 1),))
+    named = ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints", str(run / "checkpoints" / "best.pt"),
+             "--per-scenario", str(out), "--fresh"]
+    monkeypatch.setattr(sys, "argv", [*named, "fresh96"])  # a named set: its own seeds and files
+    validate_checkpoints.main()
+    assert capsys.readouterr().out.startswith("== seed 7 1 x 1\n") and (tmp_path / "episodes_7.csv").exists()
+    monkeypatch.setattr(sys, "argv", [*named, "fresh7"])
+    with pytest.raises(SystemExit):
+        validate_checkpoints.main()
+    assert "argument --fresh: invalid choice: 'fresh7' (choose from" in capsys.readouterr().err
     monkeypatch.setattr(sys, "argv", ["validate_checkpoints.py", "--distribution", "generalist_teams", "--checkpoints",
                                       str(run / "checkpoints" / "best.pt"), "--methods", "greedy", "--scenarios", "2",
                                       "--episodes", "1", "--seed", "3", "--per-scenario", str(tmp_path / "missing" / "episodes.csv")])
@@ -189,6 +199,17 @@ def test_validate_checkpoints_compares_on_drawn_validation_scenarios(tmp_path, m
     with pytest.raises(SystemExit):
         validate_checkpoints.main()
     assert "variants: distinct indices into the" in capsys.readouterr().err
+
+
+def test_the_decision_sets_draw_with_seeds_no_training_or_selection_uses():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from validate_checkpoints import DECISION_SETS
+
+    from arl.train import TrainConfig
+
+    seeds = [v.seed for sets in DECISION_SETS.values() for v in sets]
+    used = {TrainConfig().eval_seed, 50_000}  # training-time validation; the selection set of checkpoint_selection
+    assert len(set(seeds)) == len(seeds) and not used & set(seeds)
 
 
 def test_select_copies_the_checkpoint_with_the_lowest_mean(tmp_path):

@@ -1,6 +1,6 @@
 """The tables of ../checkpoint_selection.md from the files in this folder: per run and kept policy,
 its training-time score (32 scenarios x 1 episode, eval_seed 10000), its score on the selection set
-(48 x 1, seed 50000: select_sS.csv) and on the fresh 40 (FRESH_SETS: seeds 0 and 1's pick in
+(48 x 1, seed 50000: select_sS.csv) and on the fresh 40 (DECISION_SETS['fresh40']: seeds 0 and 1's pick in
 ../marginal/fresh_select_sS_*.csv, the others in fresh_rest_sS_*.csv, seed 2's in fresh_s2a/b_*.csv); then how well each
 selection ranks the policies on the fresh 40 (Spearman's rho per run) and what the best possible
 pick would have scored.
@@ -17,7 +17,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[3] / "benchmarks"))
 sys.path.insert(0, str(HERE.parent / "marginal"))
 from summary import per_scenario, weighted  # noqa: E402
-from validate_checkpoints import FRESH_SETS  # noqa: E402
+from validate_checkpoints import DECISION_SETS  # noqa: E402
 
 PICK = 384_000  # the policy both selections chose for seeds 0 and 1: its fresh score is ../marginal/fresh_select_sS_*
 
@@ -53,7 +53,7 @@ def fresh(seed: int) -> dict[int, float]:
         reports.append((pick, [PICK]))
     rows: dict[int, list[dict]] = {}
     for md, frames in reports:
-        for vset in FRESH_SETS:
+        for vset in DECISION_SETS["fresh40"]:
             for f, rs in by_player(episodes(md.with_name(f"{md.stem}_{vset.seed}.csv")), frames).items():
                 rows.setdefault(f, []).extend({**r, "scenario": f"{vset.seed}/{r['scenario']}"} for r in rs)
     return {f: mean_over_scenarios(rs) for f, rs in sorted(rows.items())}

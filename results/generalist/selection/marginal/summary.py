@@ -9,6 +9,11 @@ scenarios also split by whether the fleet has heavy carriers.
 
     python results/generalist/selection/marginal/summary.py shipped_s0 td0_s0 mr_s0 ...
     python results/generalist/selection/marginal/summary.py --compare rivals_long_s0,rivals_long_s1 shipped_s0,shipped_s1
+
+``--set fresh96`` (first, before the rest) reads another decision set of validate_checkpoints.py's
+DECISION_SETS instead of the fresh 40 (``fresh40``). A label ``METHOD@LABEL`` reads METHOD's episodes
+from LABEL's files (a classical method played beside a checkpoint, e.g. ``lookahead@shipped_s0``);
+a plain label reads the checkpoint's (``#0 iql``).
 """
 import csv
 import sys
@@ -19,10 +24,18 @@ from scipy import stats
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[3] / "benchmarks"))
-from validate_checkpoints import FRESH_SETS  # noqa: E402
+from validate_checkpoints import DECISION_SETS  # noqa: E402
 
 SHIPPED = HERE.parent / "backlog" / "heavy_shipped.csv"
-SETS = {s.seed: s.scenarios for s in FRESH_SETS}  # fresh set seed -> scenarios
+SETS: dict[int, int] = {}  # the decision set read: its sets' seeds -> scenarios (use_set)
+
+
+def use_set(name: str) -> None:
+    """Read the decision set ``name`` of DECISION_SETS from now on."""
+    if name not in DECISION_SETS:
+        raise SystemExit(f"--set: one of {', '.join(sorted(DECISION_SETS))}, got {name!r}")
+    SETS.clear()
+    SETS.update({s.seed: s.scenarios for s in DECISION_SETS[name]})
 
 
 def rows(path: Path, method: str = "#0 iql") -> list[dict]:
@@ -44,13 +57,14 @@ def heavy_rows(label: str) -> list[dict]:
 
 
 def fresh_sets(label: str) -> dict[int, list[dict]]:
-    """The label's episodes in each fresh set it was scored on, by set seed."""
+    """The label's episodes in each set of the decision set it was scored on, by set seed."""
+    method, _, label = label.rpartition("@")
     paths = {seed: HERE / f"fresh_{label}_{seed}.csv" for seed in SETS}
-    return {seed: rows(path) for seed, path in paths.items() if path.exists()}
+    return {seed: rows(path, method or "#0 iql") for seed, path in paths.items() if path.exists()}
 
 
 def fresh_rows(label: str) -> list[dict]:
-    """The label's episodes on the 40 fresh scenarios (scenario names made unique per set)."""
+    """The label's episodes on the decision set's scenarios (scenario names made unique per set)."""
     return [{**r, "scenario": f"{seed}/{r['scenario']}"} for seed, rs in fresh_sets(label).items() for r in rs]
 
 
@@ -117,7 +131,10 @@ def main(labels: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    if sys.argv[1:2] == ["--compare"]:
-        compare(sys.argv[2].split(","), sys.argv[3].split(","))
+    args = sys.argv[1:]
+    use_set(args[1] if args[:1] == ["--set"] else "fresh40")
+    args = args[2:] if args[:1] == ["--set"] else args
+    if args[:1] == ["--compare"]:
+        compare(args[1].split(","), args[2].split(","))
     else:
-        main(sys.argv[1:])
+        main(args)
