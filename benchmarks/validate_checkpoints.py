@@ -24,7 +24,7 @@ other than the decision sets, which stay for the decisions.
     python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints best.pt --fresh \\
         --per-scenario results/generalist/selection/marginal/fresh_LABEL.csv
     python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints best.pt --fresh fresh96 \\
-        --methods lookahead --per-scenario results/generalist/selection/fresh96/LABEL.csv
+        --methods lookahead --per-scenario results/generalist/selection/marginal/fresh_LABEL.csv
     python benchmarks/validate_checkpoints.py --distribution generalist --checkpoints RUN/checkpoints/eval_*.pt \\
         --scenarios 48 --episodes 1 --seed 50000 --select RUN/checkpoints/selected.pt
 """
