@@ -9,6 +9,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from arl.train import evaluated_checkpoint
+
 FIRST = 230_400
 
 
@@ -25,8 +27,7 @@ def pick(run: Path) -> tuple[int, float]:
 
 def main(run: Path, out: Path) -> None:
     frames, score = pick(run)
-    src = run / "checkpoints" / f"eval_{frames:09d}.pt"
-    with open(src, "rb") as fh, open(out, "xb") as dst:
+    with open(evaluated_checkpoint(run, frames), "rb") as fh, open(out, "xb") as dst:
         shutil.copyfileobj(fh, dst)
     print(f"{run}: pick B at {frames} frames (training-time validation {score:.4f}) -> {out}")
 

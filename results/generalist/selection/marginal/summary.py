@@ -132,8 +132,8 @@ def main(labels: list[str]) -> None:
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    use_set(args[1] if args[:1] == ["--set"] else "fresh40")
-    args = args[2:] if args[:1] == ["--set"] else args
+    name, args = (args[1], args[2:]) if args[:1] == ["--set"] else ("fresh40", args)
+    use_set(name)
     if args[:1] == ["--compare"]:
         compare(args[1].split(","), args[2].split(","))
     else:
