@@ -8,7 +8,9 @@ any YAML path): a ``name``, a ``doc`` and
 in ``configs/env/``; ``structure`` may be a shipped name, a file or a ``gen:`` spec); and
 optionally ``params``, per method the parameters chosen for the suite (on selection seeds, by
 ``benchmarks/select_baseline_params.py``), which replace the method's config defaults, or the
-name of another suite whose ``params`` apply. A scenario
+name of another suite whose ``params`` apply; and optionally ``split``: ``test`` (the default:
+results are reported on it, so nothing may be selected on it) or ``validation`` (a decision set
+that training may select ``best.pt`` on, ``train.eval_suite``). A scenario
 may not set ``obs``: observations belong to the agent, so the command line's ``env.obs`` applies
 to every scenario (a learned agent is evaluated with the layout it was trained on).
 
@@ -52,6 +54,10 @@ class Suite:
     doc: str
     scenarios: tuple[SuiteScenario, ...]
     params: Mapping[str, Mapping[str, Any]]  # method -> the parameters chosen for this suite
+    split: str = "test"  # one of SPLITS: whether results are reported on it (test) or decisions made on it (validation)
+
+
+SPLITS = ("test", "validation")
 
 
 def suite_names() -> list[str]:
@@ -99,6 +105,9 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
     if not isinstance(data, Mapping) or not isinstance(data.get("scenarios"), Mapping) or not data["scenarios"]:
         raise ConfigError(f"suite {label}: must hold a mapping with a non-empty 'scenarios' mapping")
     params = _params(data, label)
+    split = data.get("split", "test")
+    if split not in SPLITS:
+        raise ConfigError(f"suite {label}: split must be one of {', '.join(SPLITS)}, got {split!r}")
     scenarios = []
     for name, entry in data["scenarios"].items():
         where = f"suite {label}: scenarios.{name}"
@@ -117,7 +126,7 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
         scenarios.append(SuiteScenario(str(name), str(entry.get("doc", "")), site))
-    return Suite(str(data.get("name", label)), str(data.get("doc", "")), tuple(scenarios), params)
+    return Suite(str(data.get("name", label)), str(data.get("doc", "")), tuple(scenarios), params, split)
 
 
 def _interval(boot: np.ndarray, undefined: bool) -> tuple[float, float]:

@@ -53,6 +53,7 @@ from .envs.schema import param
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
 from .registry import ALGORITHMS, make_policy
+from .suite import load_suite
 from .transforms import with_reward
 
 CHECKPOINT_VERSION = 1
@@ -119,6 +120,7 @@ class TrainConfig:
     progress: bool = True  # progress bar
     scenarios: str | None = None  # a scenario distribution (configs/scenario_distribution/): each training episode draws its scenario; None: the scenario itself
     eval_scenarios: int = param(4, ge=1, le=10**4)  # with scenarios: evaluations play this many scenarios drawn from it with eval_seed; best.pt is chosen on their mean normalized TCT
+    eval_suite: str | None = None  # a validation suite (configs/suite/, split: validation) whose scenarios the evaluations play instead of drawn ones, with this run's observation settings (independent networks: those of its team size); best.pt is chosen on their mean normalized TCT
     keep_evaluated: bool = False  # also keep the policy of every evaluation (checkpoints/eval_FRAMES.pt) for model selection after the run
     demonstrator: str | None = param(None, choices=DEMONSTRATORS)  # a rule-based method that drives demo_sites of the sites (arl/demonstration.py); None: none
     demo_sites: int = param(1, ge=1, le=4096)  # with demonstrator: the sites it drives (the first ones of the batch)
@@ -127,7 +129,7 @@ class TrainConfig:
     demo_robots: str = param("all", choices=DEMO_ROBOTS)  # with demonstrator: every robot of a demonstrated episode follows it (all) or only the heavy carriers (heavy)
 
 
-_SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios",
+_SAME_ON_RESUME = ("n_envs", "steps_per_env", "eval_episodes", "eval_seed", "seed", "scenarios", "eval_scenarios", "eval_suite",
                    "demonstrator", "demo_sites", "demo_frames", "demo_scenarios", "demo_robots")
 
 
@@ -140,6 +142,27 @@ class RunState:
     best_score: float = math.inf  # lowest selection score seen in evaluation (censored TCT; normalized with train.scenarios)
     last_eval: float = math.nan  # selection score of the latest evaluation
     wall_s: float = 0.0
+
+
+def validation_sites(site: SiteConfig, cfg: TrainConfig, scenarios: ScenarioDistribution | None,
+                     shared: bool) -> list[SiteConfig]:
+    """The scenarios a run's evaluations play (never the test split): ``train.eval_suite``'s, or
+    ``train.eval_scenarios`` drawn from ``train.scenarios`` with ``train.eval_seed``, or the
+    training scenario itself. A suite's scenarios take the run's observation settings; independent
+    networks (not ``shared``) play only those of the run's team size."""
+    if cfg.eval_suite is None:
+        if scenarios is None:
+            return [site]
+        return [scenarios.sample(np.random.default_rng([cfg.eval_seed, i]), like=site) for i in range(cfg.eval_scenarios)]
+    suite = load_suite(cfg.eval_suite, obs=config_to_dict(site)["obs"])
+    if suite.split != "validation":
+        raise ConfigError(f"train.eval_suite: {cfg.eval_suite} is a {suite.split} split (best.pt may be chosen only on "
+                          f"a suite with split: validation, such as validation)")
+    sites = [s.site for s in suite.scenarios if shared or s.site.n_robots == site.n_robots]
+    if not sites:
+        raise ConfigError(f"train.eval_suite: no scenario of {cfg.eval_suite} has this run's {site.n_robots} robots "
+                          "(independent networks play only their own team size)")
+    return sites
 
 
 class Trainer:
@@ -167,9 +190,9 @@ class Trainer:
         # every step's data to a storing device (about 4% of collection time); the data are the same
         scenarios = load_scenario_distribution(train_cfg.scenarios) if train_cfg.scenarios else None
         env = ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,), device=None, scenarios=scenarios)
-        self.eval_sites = [site] if scenarios is None else [  # validation scenarios: drawn, never the test split
-            scenarios.sample(np.random.default_rng([train_cfg.eval_seed, i]), like=site) for i in range(train_cfg.eval_scenarios)]
-        self.score_key = "tct_censored_mean" if scenarios is None else "tct_censored_normalized_mean"
+        self.eval_sites = validation_sites(site, train_cfg, scenarios, getattr(algo_cfg, "share_params", True))
+        drawn = scenarios is not None or train_cfg.eval_suite is not None
+        self.score_key = "tct_censored_normalized_mean" if drawn else "tct_censored_mean"
         self.env = with_reward(env, self.reward_terms, team=learner.team_reward)
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
         self.dims = EnvDims.of(self.env.base_env.core, self.env.full_action_spec_unbatched)

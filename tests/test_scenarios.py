@@ -206,3 +206,37 @@ def test_the_fault_trained_generalist_draws_every_fault_level_around_the_general
     assert {f.downtime_fraction for f in drawn} == {0.0, 0.1, 0.2, 0.3}
     assert {f.comm_dropout for f in drawn} == {0.0, 0.1, 0.25} and {f.permanent_fraction for f in drawn} == {0.0, 0.1}
     assert all(base.sample(np.random.default_rng(s), like=cfg).faults.downtime_fraction == 0 for s in range(20))
+
+
+def test_evaluations_on_a_validation_suite_play_its_scenarios_and_refuse_a_test_split(tmp_path):
+    from arl.cli import main
+    from arl.envs.scenarios import load_scenario_distribution
+    from arl.train import TrainConfig, validation_sites
+
+    site = load_scenario("site10x100", obs={"use_classes": True})
+    dist = load_scenario_distribution("generalist")
+    own = validation_sites(site, TrainConfig(scenarios="generalist", eval_suite="validation"), dist, shared=False)
+    every = validation_sites(site, TrainConfig(scenarios="generalist", eval_suite="validation"), dist, shared=True)
+    assert len(own) == 18 and len(every) == 19  # independent networks leave out the 20-robot twin
+    assert all(s.obs == site.obs and s.n_robots == 10 for s in own) and {s.n_robots for s in every} == {10, 20}
+    with pytest.raises(ConfigError, match="train.eval_suite: allocation is a test split"):
+        validation_sites(site, TrainConfig(eval_suite="allocation"), None, shared=True)
+    suite = tmp_path / "v.yaml"
+    suite.write_text("name: v\nsplit: validation\nscenarios:\n  a: {env: site_small}\n"
+                     "  b: {env: site_small, site: {depot_supply: nearest}}\n")
+    run = tmp_path / "run"
+    assert main(["train", "algo=iql", "env=site_small", "train.n_envs=2", "train.steps_per_env=8", "train.iterations=2",
+                 "train.eval_every=2", "train.eval_episodes=1", f"train.eval_suite={suite}", "train.progress=false",
+                 "logger.wandb.mode=disabled", f"output={run}"]) == 0
+    score = np.loadtxt(run / "logs" / "scalars" / "eval" / "tct_censored_normalized.csv", delimiter=",", ndmin=2)
+    assert np.isfinite(score[:, 1]).all() and (score[:, 1] >= 1.0).all() and (run / "checkpoints" / "best.pt").exists()
+
+
+def test_a_suite_split_is_test_or_validation(tmp_path):
+    from arl.suite import load_suite
+
+    assert load_suite("allocation").split == "test" and load_suite("validation").split == "validation"
+    bad = tmp_path / "s.yaml"
+    bad.write_text("name: s\nsplit: train\nscenarios:\n  a: {env: site_small}\n")
+    with pytest.raises(ConfigError, match="split must be one of test, validation, got 'train'"):
+        load_suite(bad)

@@ -11,6 +11,7 @@
 # chosen on 5000). Run:
 #   arl benchmark suite=validation 'algos=[iql]' checkpoint=... eval.episodes=8 eval.seed=7000
 name: validation
+split: validation  # train.eval_suite may select best.pt on it; the test suites refuse
 doc: nineteen twins of the test split's scenarios on structures and seeds the test split and training never use
 scenarios:
   a_paper:
