@@ -215,8 +215,8 @@ def test_evaluations_on_a_validation_suite_play_its_scenarios_and_refuse_a_test_
 
     site = load_scenario("site10x100", obs={"use_classes": True})
     dist = load_scenario_distribution("generalist")
-    own = validation_sites(site, TrainConfig(scenarios="generalist", eval_suite="validation"), dist, shared=False)
-    every = validation_sites(site, TrainConfig(scenarios="generalist", eval_suite="validation"), dist, shared=True)
+    own = validation_sites(site, TrainConfig(scenarios="generalist", eval_suite="selection"), dist, shared=False)
+    every = validation_sites(site, TrainConfig(scenarios="generalist", eval_suite="selection"), dist, shared=True)
     assert len(own) == 18 and len(every) == 19  # independent networks leave out the 20-robot twin
     assert all(s.obs == site.obs and s.n_robots == 10 for s in own) and {s.n_robots for s in every} == {10, 20}
     with pytest.raises(ConfigError, match="train.eval_suite: allocation is a test split"):

@@ -292,28 +292,31 @@ def test_params_gives_a_benchmark_outside_the_suite_the_parameters_chosen_for_it
         assert message in capsys.readouterr().err
 
 
-def test_the_validation_suite_twins_every_test_scenario_on_other_structures():
+@pytest.mark.parametrize("name, other, lowest_seed", [("validation", "selection", 500), ("selection", "validation", 600)])
+def test_a_twin_suite_twins_every_test_scenario_on_structures_of_its_own(name, other, lowest_seed):
     from arl.envs.config import config_to_dict
     from arl.envs.structure import load_structure
 
     def fields(site):  # what a twin shares with its test scenario: everything but structure and name
         return {k: v for k, v in config_to_dict(site).items() if k not in ("structure", "name")}
 
-    tests = {f"{prefix}_{s.name}": s.site for prefix, suite in (("a", "allocation"), ("u", "unseen"))
-             for s in load_suite(suite).scenarios}
-    validation = load_suite("validation")
-    assert validation.params == load_suite("allocation").params
-    assert sorted(s.name for s in validation.scenarios) == sorted(tests)
     def cells(structure):
         return structure.cells[np.lexsort(structure.cells.T)].tobytes()
 
-    test_cells = {cells(load_structure(site.structure)) for site in tests.values()}
-    for scenario in validation.scenarios:
+    tests = {f"{prefix}_{s.name}": s.site for prefix, suite in (("a", "allocation"), ("u", "unseen"))
+             for s in load_suite(suite).scenarios}
+    twins = load_suite(name)
+    assert twins.params == load_suite("allocation").params and twins.split == "validation"
+    assert sorted(s.name for s in twins.scenarios) == sorted(tests)
+    taken = {cells(load_structure(site.structure)) for site in tests.values()}
+    taken |= {cells(load_structure(s.site.structure)) for s in load_suite(other).scenarios}
+    for scenario in twins.scenarios:
         twin = tests[scenario.name]
         assert fields(scenario.site) == fields(twin), scenario.name
         structure = load_structure(scenario.site.structure)
-        assert cells(structure) not in test_cells, scenario.name
+        assert cells(structure) not in taken, scenario.name
         if "seed:" in scenario.site.structure:  # seeded: a held-out seed, of about the test structure's size
-            assert 500 <= parse_spec(scenario.site.structure)[1]["seed"] < TRAIN_SEEDS[0]
-            assert abs(len(structure.cells) - len(load_structure(twin.structure).cells)) <= 0.15 * len(load_structure(twin.structure).cells)
+            assert lowest_seed <= parse_spec(scenario.site.structure)[1]["seed"] < TRAIN_SEEDS[0]
+            size = len(load_structure(twin.structure).cells)
+            assert abs(len(structure.cells) - size) <= 0.15 * size, scenario.name
         Site(scenario.site)

@@ -8,7 +8,8 @@
 # test split's fixed shapes (the 5x5x4 box, pyramid7, wall10x3, tower2x8) become the same shapes
 # of other sizes. Fixed 2026-12-22 from the suites' definitions only, before any policy was played
 # on it. It is played with eval.seed 7000 (the test split plays 0, the baseline parameters were
-# chosen on 5000). Run:
+# chosen on 5000). Training selects on its sibling, selection.yaml (seeds 600+), never on this one,
+# so that no policy was chosen on the set that decides. Run:
 #   arl benchmark suite=validation 'algos=[iql]' checkpoint=... eval.episodes=8 eval.seed=7000
 name: validation
 split: validation  # train.eval_suite may select best.pt on it; the test suites refuse
