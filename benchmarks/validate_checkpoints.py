@@ -63,7 +63,8 @@ class ValidationSet(NamedTuple):
 
 # the generalists' decision sets (results/generalist/selection/): seeds that no run validates on
 # during training (train.eval_seed), that no selection uses and that never draw the test split.
-# fresh40 decided the screens up to class_nets; fresh96 (first used by class_nets_more) those after
+# fresh40 decided the screens up to class_nets, fresh96 class_nets_more; since then the validation suite
+# (configs/suite/validation.yaml, results/generalist/selection/validation_suite.md) decides instead
 DECISION_SETS = {
     "fresh40": (ValidationSet(20_000, 8, 5), ValidationSet(30_000, 16, 5), ValidationSet(40_000, 16, 4)),
     "fresh96": (ValidationSet(60_000, 96, 2),),
