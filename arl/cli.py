@@ -52,7 +52,7 @@ from .evaluation import EvalConfig, evaluate, read_finished, write_results
 from .plots import bar_chart, training_curves
 from .provenance import record_machine
 from .registry import ALGORITHMS, algorithm_config, make_policy
-from .suite import Suite, load_suite, suite_params, write_suite
+from .suite import Suite, load_suite, suite_params, team_size_skips, write_suite
 from .sweep import Sweep, level_folder, load_sweep, write_sweep
 from .tune import TuneSpec, load_tune, run_study
 from .train import Interrupted, Trainer, TrainConfig, TrainingError, last_checkpoint, read_checkpoint
@@ -214,11 +214,9 @@ def _team_size_skips(checkpoint: Path, suite: Suite | None) -> dict[str, str]:
     """The suite scenarios a checkpoint of independent networks cannot play (another team size),
     with the reason; an error when that is all of them."""
     meta = read_checkpoint(checkpoint)["meta"]
-    if suite is None or meta["algo_cfg"].get("share_params", True):
+    if suite is None:
         return {}
-    n = meta["n_agents"]
-    skip = {s.name: f"{meta['algo']} has {n} independent networks, the scenario {s.site.n_robots} robots"
-            for s in suite.scenarios if s.site.n_robots != n}
+    skip = team_size_skips(suite, meta["algo"], meta["n_agents"], meta["algo_cfg"].get("share_params", True))
     if len(skip) == len(suite.scenarios):
         raise UsageError(f"suite {suite.name}: {meta['algo']} can play none of its scenarios ({next(iter(skip.values()))})")
     return skip

@@ -9,8 +9,9 @@ in ``configs/env/``; ``structure`` may be a shipped name, a file or a ``gen:`` s
 optionally ``params``, per method the parameters chosen for the suite (on selection seeds, by
 ``benchmarks/select_baseline_params.py``), which replace the method's config defaults, or the
 name of another suite whose ``params`` apply; and optionally ``split``: ``test`` (the default:
-results are reported on it, so nothing may be selected on it) or ``validation`` (a decision set
-that training may select ``best.pt`` on, ``train.eval_suite``). A scenario
+results are reported on it), ``validation`` (decisions between recipes are made on it) or
+``selection`` (training may choose ``best.pt`` on it, ``train.eval_suite``: the only split it
+takes, so that nothing is selected on the sets that decide or report). A scenario
 may not set ``obs``: observations belong to the agent, so the command line's ``env.obs`` applies
 to every scenario (a learned agent is evaluated with the layout it was trained on).
 
@@ -54,10 +55,10 @@ class Suite:
     doc: str
     scenarios: tuple[SuiteScenario, ...]
     params: Mapping[str, Mapping[str, Any]]  # method -> the parameters chosen for this suite
-    split: str = "test"  # one of SPLITS: whether results are reported on it (test) or decisions made on it (validation)
+    split: str = "test"  # one of SPLITS: results are reported on it (test), recipes decided (validation) or best.pt chosen (selection)
 
 
-SPLITS = ("test", "validation")
+SPLITS = ("test", "validation", "selection")
 
 
 def suite_names() -> list[str]:
@@ -93,10 +94,11 @@ def suite_params(suite: str | Path) -> dict[str, dict[str, Any]]:
 
 
 def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | None = None,
-               faults: Mapping[str, Any] | None = None) -> Suite:
+               faults: Mapping[str, Any] | None = None, decision: Mapping[str, Any] | None = None) -> Suite:
     """The validated suite from a shipped name, a YAML path or the YAML's mapping (as Hydra
     composes the ``suite`` group); ``obs`` (every scenario's observation settings) and ``faults``
-    (replacing every scenario's own faults) come from the command line."""
+    (replacing every scenario's own faults) come from the command line, ``decision`` (every
+    scenario's decision settings) from a training run that evaluates on the suite."""
     if isinstance(suite, Mapping):
         data, label = suite, str(suite.get("name", "?"))
     else:
@@ -121,12 +123,23 @@ def load_suite(suite: str | Path | Mapping[str, Any], obs: Mapping[str, Any] | N
             fields["obs"] = dict(obs)
         if faults is not None:
             fields["faults"] = dict(faults)
+        if decision is not None:
+            fields["decision"] = dict(decision)
         try:
             site = load_scenario(entry["env"], **fields)
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
         scenarios.append(SuiteScenario(str(name), str(entry.get("doc", "")), site))
     return Suite(str(data.get("name", label)), str(data.get("doc", "")), tuple(scenarios), params, split)
+
+
+def team_size_skips(suite: Suite, algo: str, n_agents: int, shared: bool) -> dict[str, str]:
+    """The scenarios of ``suite`` an agent of ``n_agents`` independent networks (not ``shared``)
+    cannot play, each with the reason: independent networks need their own team size."""
+    if shared:
+        return {}
+    return {s.name: f"{algo} has {n_agents} independent networks, the scenario {s.site.n_robots} robots"
+            for s in suite.scenarios if s.site.n_robots != n_agents}
 
 
 def _interval(boot: np.ndarray, undefined: bool) -> tuple[float, float]:

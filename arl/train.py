@@ -53,7 +53,7 @@ from .envs.schema import param
 from .envs.torchrl_env import ConstructionTorchEnv
 from .evaluation import evaluate
 from .registry import ALGORITHMS, make_policy
-from .suite import load_suite
+from .suite import load_suite, team_size_skips
 from .transforms import with_reward
 
 CHECKPOINT_VERSION = 1
@@ -119,8 +119,8 @@ class TrainConfig:
     threads: int = param(0, ge=0, le=1024)  # torch intra-op threads of the updates (0: torch's default)
     progress: bool = True  # progress bar
     scenarios: str | None = None  # a scenario distribution (configs/scenario_distribution/): each training episode draws its scenario; None: the scenario itself
-    eval_scenarios: int = param(4, ge=1, le=10**4)  # with scenarios: evaluations play this many scenarios drawn from it with eval_seed; best.pt is chosen on their mean normalized TCT
-    eval_suite: str | None = None  # a suite with split: validation (configs/suite/, e.g. selection) whose scenarios the evaluations play instead of drawn ones, with this run's observation settings (independent networks: those of its team size); best.pt is chosen on their mean normalized TCT
+    eval_scenarios: int = param(4, ge=1, le=10**4)  # with scenarios (and no eval_suite): evaluations play this many scenarios drawn from it with eval_seed; best.pt is chosen on their mean normalized TCT
+    eval_suite: str | None = None  # a suite with split: selection (configs/suite/, e.g. selection) whose scenarios the evaluations play instead of drawn ones, with this run's observation settings (independent networks: those of its team size); best.pt is chosen on their mean normalized TCT
     keep_evaluated: bool = False  # also keep the policy of every evaluation (checkpoints/eval_FRAMES.pt) for model selection after the run
     demonstrator: str | None = param(None, choices=DEMONSTRATORS)  # a rule-based method that drives demo_sites of the sites (arl/demonstration.py); None: none
     demo_sites: int = param(1, ge=1, le=4096)  # with demonstrator: the sites it drives (the first ones of the batch)
@@ -139,30 +139,37 @@ class RunState:
     frames: int = 0
     episodes: int = 0  # training episodes finished
     updates: int = 0
-    best_score: float = math.inf  # lowest selection score seen in evaluation (censored TCT; normalized with train.scenarios)
+    best_score: float = math.inf  # lowest selection score seen in evaluation (censored TCT; normalized with train.scenarios or train.eval_suite)
     last_eval: float = math.nan  # selection score of the latest evaluation
     wall_s: float = 0.0
 
 
-def validation_sites(site: SiteConfig, cfg: TrainConfig, scenarios: ScenarioDistribution | None,
+def validation_sites(site: SiteConfig, algo: str, cfg: TrainConfig, scenarios: ScenarioDistribution | None,
                      shared: bool) -> list[SiteConfig]:
-    """The scenarios a run's evaluations play (never the test split): ``train.eval_suite``'s, or
-    ``train.eval_scenarios`` drawn from ``train.scenarios`` with ``train.eval_seed``, or the
-    training scenario itself. A suite's scenarios take the run's observation settings; independent
-    networks (not ``shared``) play only those of the run's team size."""
+    """The scenarios a run's evaluations play: ``train.eval_suite``'s (a suite with ``split:
+    selection``, never one that decides or reports), or ``train.eval_scenarios`` drawn from
+    ``train.scenarios`` with ``train.eval_seed``, or the training scenario itself. A suite's
+    scenarios take the run's observation and decision settings (what sizes the networks, as a
+    drawn scenario does); independent networks (not ``shared``) play only those of the run's team
+    size."""
     if cfg.eval_suite is None:
         if scenarios is None:
             return [site]
         return [scenarios.sample(np.random.default_rng([cfg.eval_seed, i]), like=site) for i in range(cfg.eval_scenarios)]
-    suite = load_suite(cfg.eval_suite, obs=config_to_dict(site)["obs"])
-    if suite.split != "validation":
-        raise ConfigError(f"train.eval_suite: {cfg.eval_suite} is a {suite.split} split (best.pt may be chosen only on "
-                          f"a suite with split: validation, such as validation)")
-    sites = [s.site for s in suite.scenarios if shared or s.site.n_robots == site.n_robots]
-    if not sites:
+    fixed = config_to_dict(site)
+    try:
+        suite = load_suite(cfg.eval_suite, obs=fixed["obs"], decision=fixed["decision"])
+    except ConfigError as exc:
+        raise ConfigError(f"train.eval_suite: {exc}") from None
+    if suite.split != "selection":
+        raise ConfigError(f"train.eval_suite: {cfg.eval_suite} has split: {suite.split} (allowed: a suite with "
+                          f"split: selection, e.g. selection)")
+    skip = team_size_skips(suite, algo, site.n_robots, shared)
+    if len(skip) == len(suite.scenarios):
+        sizes = ", ".join(str(n) for n in sorted({s.site.n_robots for s in suite.scenarios}))
         raise ConfigError(f"train.eval_suite: no scenario of {cfg.eval_suite} has this run's {site.n_robots} robots "
-                          "(independent networks play only their own team size)")
-    return sites
+                          f"(its team sizes: {sizes}; independent networks play only their own)")
+    return [s.site for s in suite.scenarios if s.name not in skip]
 
 
 class Trainer:
@@ -190,9 +197,9 @@ class Trainer:
         # every step's data to a storing device (about 4% of collection time); the data are the same
         scenarios = load_scenario_distribution(train_cfg.scenarios) if train_cfg.scenarios else None
         env = ConstructionTorchEnv(site, batch_size=(train_cfg.n_envs,), device=None, scenarios=scenarios)
-        self.eval_sites = validation_sites(site, train_cfg, scenarios, getattr(algo_cfg, "share_params", True))
-        drawn = scenarios is not None or train_cfg.eval_suite is not None
-        self.score_key = "tct_censored_normalized_mean" if drawn else "tct_censored_mean"
+        self.eval_sites = validation_sites(site, algo_name, train_cfg, scenarios, getattr(algo_cfg, "share_params", True))
+        normalized = scenarios is not None or train_cfg.eval_suite is not None  # scenarios of different sizes
+        self.score_key = "tct_censored_normalized_mean" if normalized else "tct_censored_mean"
         self.env = with_reward(env, self.reward_terms, team=learner.team_reward)
         self.env.set_seed(train_cfg.seed + TRAIN_SEED_OFFSET)
         self.dims = EnvDims.of(self.env.base_env.core, self.env.full_action_spec_unbatched)
@@ -309,7 +316,8 @@ class Trainer:
 
     def evaluate(self, episodes: int | None = None) -> dict:
         """Greedy policy through the shared harness on the evaluation seeds: its summary, or with
-        ``train.scenarios`` the mean of the summaries over the validation scenarios."""
+        ``train.scenarios`` or ``train.eval_suite`` the mean of the summaries over the scenarios of
+        :func:`validation_sites`."""
         policy = LearnedPolicy(self.algo.actor())
         summaries = [evaluate(site, self.algo_name, lambda: policy, episodes or self.cfg.eval_episodes, self.cfg.eval_seed,
                               progress=False).summary() for site in self.eval_sites]

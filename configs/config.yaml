@@ -38,8 +38,8 @@ train:  # arl train (arl/train.py TrainConfig)
   time_budget: 0  # wall seconds, then stop at an iteration boundary with a checkpoint (0: none; a resumed run gets a fresh budget)
   threads: 0  # torch intra-op threads of the updates (0: torch's default; collection always uses one)
   scenarios: null  # a scenario distribution (configs/scenario_distribution/, e.g. generalist): every training episode draws its scenario
-  eval_scenarios: 4  # with scenarios: validation scenarios drawn from it (eval_seed) that evaluations play; best.pt is chosen on their mean normalized TCT
-  eval_suite: null  # a suite with split: validation (configs/suite/, e.g. selection) whose scenarios evaluations play instead; best.pt is chosen on their mean normalized TCT
+  eval_scenarios: 4  # with scenarios (and no eval_suite): validation scenarios drawn from it (eval_seed) that evaluations play; best.pt is chosen on their mean normalized TCT
+  eval_suite: null  # a suite with split: selection (configs/suite/, e.g. selection) whose scenarios evaluations play instead, with the run's obs and decision settings; best.pt is chosen on their mean normalized TCT
   keep_evaluated: false  # also keep the policy of every evaluation as checkpoints/eval_FRAMES.pt (model selection after the run, benchmarks/validate_checkpoints.py)
   demonstrator: null  # a rule-based method (its configs/algo/ YAML) that drives the first demo_sites sites of every collection (arl/demonstration.py); null = none
   demo_sites: 1  # with demonstrator: how many of the n_envs sites it drives

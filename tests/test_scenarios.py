@@ -208,21 +208,29 @@ def test_the_fault_trained_generalist_draws_every_fault_level_around_the_general
     assert all(base.sample(np.random.default_rng(s), like=cfg).faults.downtime_fraction == 0 for s in range(20))
 
 
-def test_evaluations_on_a_validation_suite_play_its_scenarios_and_refuse_a_test_split(tmp_path):
+def test_evaluations_on_a_selection_suite_play_its_scenarios_and_refuse_any_other_split(tmp_path):
     from arl.cli import main
     from arl.envs.scenarios import load_scenario_distribution
     from arl.train import TrainConfig, validation_sites
 
-    site = load_scenario("site10x100", obs={"use_classes": True})
+    site = load_scenario("site10x100", obs={"use_classes": True}, decision={"n_candidates": 16})
     dist = load_scenario_distribution("generalist")
-    own = validation_sites(site, TrainConfig(scenarios="generalist", eval_suite="selection"), dist, shared=False)
-    every = validation_sites(site, TrainConfig(scenarios="generalist", eval_suite="selection"), dist, shared=True)
+    cfg = TrainConfig(scenarios="generalist", eval_suite="selection")
+    own = validation_sites(site, "iql", cfg, dist, shared=False)
+    every = validation_sites(site, "iql_shared", cfg, dist, shared=True)
     assert len(own) == 18 and len(every) == 19  # independent networks leave out the 20-robot twin
-    assert all(s.obs == site.obs and s.n_robots == 10 for s in own) and {s.n_robots for s in every} == {10, 20}
-    with pytest.raises(ConfigError, match="train.eval_suite: allocation is a test split"):
-        validation_sites(site, TrainConfig(eval_suite="allocation"), None, shared=True)
+    assert all(s.obs == site.obs and s.decision == site.decision for s in every)  # what sizes the networks is the run's
+    assert {s.n_robots for s in own} == {10} and {s.n_robots for s in every} == {10, 20}
+    for name, split in (("allocation", "test"), ("validation", "validation")):
+        with pytest.raises(ConfigError, match=f"train.eval_suite: {name} has split: {split} "
+                                              r"\(allowed: a suite with split: selection, e.g. selection\)"):
+            validation_sites(site, "iql", TrainConfig(eval_suite=name), None, shared=True)
+    with pytest.raises(ConfigError, match="train.eval_suite: suite: 'nope' unknown"):
+        validation_sites(site, "iql", TrainConfig(eval_suite="nope"), None, shared=True)
+    with pytest.raises(ConfigError, match=r"its team sizes: 10, 20; independent networks play only their own"):
+        validation_sites(load_scenario("site10x100", n_robots=5), "iql", cfg, None, shared=False)
     suite = tmp_path / "v.yaml"
-    suite.write_text("name: v\nsplit: validation\nscenarios:\n  a: {env: site_small}\n"
+    suite.write_text("name: v\nsplit: selection\nscenarios:\n  a: {env: site_small}\n"
                      "  b: {env: site_small, site: {depot_supply: nearest}}\n")
     run = tmp_path / "run"
     assert main(["train", "algo=iql", "env=site_small", "train.n_envs=2", "train.steps_per_env=8", "train.iterations=2",
@@ -232,11 +240,12 @@ def test_evaluations_on_a_validation_suite_play_its_scenarios_and_refuse_a_test_
     assert np.isfinite(score[:, 1]).all() and (score[:, 1] >= 1.0).all() and (run / "checkpoints" / "best.pt").exists()
 
 
-def test_a_suite_split_is_test_or_validation(tmp_path):
+def test_a_suite_split_is_test_validation_or_selection(tmp_path):
     from arl.suite import load_suite
 
     assert load_suite("allocation").split == "test" and load_suite("validation").split == "validation"
+    assert load_suite("selection").split == "selection"
     bad = tmp_path / "s.yaml"
     bad.write_text("name: s\nsplit: train\nscenarios:\n  a: {env: site_small}\n")
-    with pytest.raises(ConfigError, match="split must be one of test, validation, got 'train'"):
+    with pytest.raises(ConfigError, match="split must be one of test, validation, selection, got 'train'"):
         load_suite(bad)

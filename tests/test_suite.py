@@ -292,8 +292,9 @@ def test_params_gives_a_benchmark_outside_the_suite_the_parameters_chosen_for_it
         assert message in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("name, other, lowest_seed", [("validation", "selection", 500), ("selection", "validation", 600)])
-def test_a_twin_suite_twins_every_test_scenario_on_structures_of_its_own(name, other, lowest_seed):
+@pytest.mark.parametrize("name, other, lowest_seed, split", [("validation", "selection", 500, "validation"),
+                                                              ("selection", "validation", 600, "selection")])
+def test_a_twin_suite_twins_every_test_scenario_on_structures_of_its_own(name, other, lowest_seed, split):
     from arl.envs.config import config_to_dict
     from arl.envs.structure import load_structure
 
@@ -306,7 +307,7 @@ def test_a_twin_suite_twins_every_test_scenario_on_structures_of_its_own(name, o
     tests = {f"{prefix}_{s.name}": s.site for prefix, suite in (("a", "allocation"), ("u", "unseen"))
              for s in load_suite(suite).scenarios}
     twins = load_suite(name)
-    assert twins.params == load_suite("allocation").params and twins.split == "validation"
+    assert twins.params == load_suite("allocation").params and twins.split == split
     assert sorted(s.name for s in twins.scenarios) == sorted(tests)
     taken = {cells(load_structure(site.structure)) for site in tests.values()}
     taken |= {cells(load_structure(s.site.structure)) for s in load_suite(other).scenarios}

@@ -6,7 +6,7 @@
 # before any policy was played on it. Run:
 #   arl train ... train.eval_suite=selection
 name: selection
-split: validation  # train.eval_suite may select best.pt on it; the test suites refuse
+split: selection  # train.eval_suite may choose best.pt on it (on no other split)
 doc: nineteen more twins of the test split's scenarios (seeds 600+), for choosing best.pt during training
 scenarios:
   a_paper:

@@ -12,7 +12,7 @@
 # so that no policy was chosen on the set that decides. Run:
 #   arl benchmark suite=validation 'algos=[iql]' checkpoint=... eval.episodes=8 eval.seed=7000
 name: validation
-split: validation  # train.eval_suite may select best.pt on it; the test suites refuse
+split: validation  # recipes are decided on it; train.eval_suite refuses it (it takes split: selection only)
 doc: nineteen twins of the test split's scenarios on structures and seeds the test split and training never use
 scenarios:
   a_paper:
