@@ -20,12 +20,13 @@ from scipy import stats
 
 from arl.suite import CLASSICAL
 from arl.table1 import read_benchmark_folder
+from arl.train import read_checkpoint
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[3]
 MARGINAL = HERE.parent / "marginal"
 SHIPPED_TEST = ROOT / "results/generalist/iql_slots"
-SPLITS = ("allocation", "unseen")
+TEST_SUITES = ("allocation", "unseen")
 PREFIX = {"allocation": "a", "unseen": "u"}  # the validation twin of test scenario S of a split is PREFIX_S
 SCREENS = {"rivals": "rivals_s", "demo_200k": "demo_200k_s", "class_nets_more": "cnm_s"}
 SHIPPED = ["shipped_s0", "shipped_s1", "shipped_s2"]
@@ -35,15 +36,23 @@ class Policy(NamedTuple):
     label: str
     algo: str
     run: Path  # the run's results folder (checkpoints/, eval-*/)
+    encoder: str  # the checkpoint's algo.encoder
 
 
 def policies() -> list[Policy]:
+    """The policies of queue.txt (its lines with a checkpoint)."""
     out = []
     for line in (HERE / "queue.txt").read_text().split("\n"):
         parts = line.split()
         if len(parts) == 3:
-            out.append(Policy(parts[0], parts[1], (ROOT / parts[2]).parent.parent))
+            meta = read_checkpoint(ROOT / parts[2])["meta"]
+            out.append(Policy(parts[0], parts[1], (ROOT / parts[2]).parent.parent, meta["algo_cfg"].get("encoder", "mlp")))
     return out
+
+
+def mean(scores: dict[str, float]) -> float:
+    """The mean over scenarios."""
+    return float(np.mean(list(scores.values())))
 
 
 def suite_scores(folder: Path, method: str) -> dict[str, float]:
@@ -54,10 +63,11 @@ def suite_scores(folder: Path, method: str) -> dict[str, float]:
 
 def test_scores(run: Path, method: str) -> dict[str, float]:
     """Per test scenario (named as its validation twin), over both splits."""
-    return {f"{PREFIX[split]}_{s}": v for split in SPLITS for s, v in suite_scores(run / f"eval-{split}", method).items()}
+    return {f"{PREFIX[split]}_{s}": v for split in TEST_SUITES for s, v in suite_scores(run / f"eval-{split}", method).items()}
 
 
 def fresh96_scores(label: str, algo: str) -> dict[str, float] | None:
+    """Per fresh96 scenario, the mean over its episodes of the run's player; None if not played."""
     path = MARGINAL / f"fresh_{label}_60000.csv"
     if not path.exists():
         return None
@@ -78,11 +88,13 @@ def paired(a: list[dict[str, float]], b: list[dict[str, float]]) -> str:
 
 
 def correlations(x: list[float], y: list[float]) -> str:
+    """Pearson, Spearman and Kendall correlation of two paired lists."""
     return (f"Pearson {stats.pearsonr(x, y)[0]:+.2f}, Spearman {stats.spearmanr(x, y)[0]:+.2f}, "
             f"Kendall {stats.kendalltau(x, y)[0]:+.2f}")
 
 
 def main() -> None:
+    """Prints the check's four parts (rule.txt) as markdown."""
     pols = policies()
     val = {p.label: suite_scores(HERE / "runs" / p.label, p.algo) for p in pols}
     test = {p.label: test_scores(p.run, p.algo) for p in pols}
@@ -93,26 +105,22 @@ def main() -> None:
     test = {x: {s: v for s, v in d.items() if s in common} for x, d in test.items()}
     print(f"Scenarios every policy played: {len(common)} of each split's twins and test scenarios "
           f"(left out: {', '.join(left_out) or 'none'}: one network per robot cannot play 20 robots).\n")
-    mean = lambda d: float(np.mean(list(d.values())))  # noqa: E731
     print("## Per policy (mean normalized censored TCT over the scenarios)\n")
     print(f"| policy | validation suite ({len(common)}) | fresh96 (96) | test allocation | test unseen | test ({len(common)}) |")
     print("|---|---|---|---|---|---|")
     for p in pols:
         t = test[p.label]
-        parts = [np.mean([v for s, v in t.items() if s.startswith(PREFIX[split] + "_")]) for split in SPLITS]
+        parts = [np.mean([v for s, v in t.items() if s.startswith(PREFIX[split] + "_")]) for split in TEST_SUITES]
         fresh = f"{mean(f96[p.label]):.3f}" if f96[p.label] else "not played"
         print(f"| {p.label} | {mean(val[p.label]):.3f} | {fresh} | {parts[0]:.3f} | {parts[1]:.3f} | {mean(t):.3f} |")
     print("\n## Agreement with the test split's ranking\n")
-    for name, group in (("all policies", pols), ("iql (one network per robot)", [p for p in pols if p.algo == "iql"])):
+    iql = [p for p in pols if p.algo == "iql"]
+    for name, group in (("all policies", pols), ("iql (one network per robot)", iql),
+                        ("iql with the slot encoder", [p for p in iql if p.encoder == "slots"])):
         labels = [p.label for p in group]
         t = [mean(test[x]) for x in labels]
         print(f"- {name} ({len(labels)}): validation suite {correlations([mean(val[x]) for x in labels], t)}")
-        have = [x for x in labels if f96[x]]
-        print(f"  - fresh96 ({len(have)} of them): {correlations([mean(f96[x]) for x in have], [mean(test[x]) for x in have])}"
-              if len(have) > 2 else "  - fresh96: too few policies played")
-        if len(have) < len(labels):
-            print(f"  - validation suite over the same {len(have)}: "
-                  f"{correlations([mean(val[x]) for x in have], [mean(test[x]) for x in have])}")
+        print(f"  - fresh96: {correlations([mean(f96[x]) for x in labels], t)}")
     print("\n## The past screens: three seeds against shipped seeds 0-2, paired per scenario [t 95%]\n")
     print("| screen | validation suite | fresh96 | test split |")
     print("|---|---|---|---|")
@@ -126,7 +134,7 @@ def main() -> None:
     classical_val = read_benchmark_folder(HERE / "runs" / "classical")
     fixed = (*CLASSICAL, "ptq")
     classical_test = {m: {} for m in fixed}
-    for split in SPLITS:
+    for split in TEST_SUITES:
         for m, per in read_benchmark_folder(SHIPPED_TEST / f"eval-{split}").items():
             if m in fixed:
                 classical_test[m].update({f"{PREFIX[split]}_{s}": float(np.mean(v["tct_norm"])) for s, v in per.items()})
