@@ -120,7 +120,7 @@ class TrainConfig:
     progress: bool = True  # progress bar
     scenarios: str | None = None  # a scenario distribution (configs/scenario_distribution/): each training episode draws its scenario; None: the scenario itself
     eval_scenarios: int = param(4, ge=1, le=10**4)  # with scenarios (and no eval_suite): evaluations play this many scenarios drawn from it with eval_seed; best.pt is chosen on their mean normalized TCT
-    eval_suite: str | None = None  # a suite with split: selection (configs/suite/, e.g. selection) whose scenarios the evaluations play instead of drawn ones, with this run's observation settings (independent networks: those of its team size); best.pt is chosen on their mean normalized TCT
+    eval_suite: str | None = None  # a suite with split: selection (configs/suite/, e.g. selection) whose scenarios the evaluations play instead of drawn ones, with this run's observation and decision settings (independent networks: those of its team size); best.pt is chosen on their mean normalized TCT
     keep_evaluated: bool = False  # also keep the policy of every evaluation (checkpoints/eval_FRAMES.pt) for model selection after the run
     demonstrator: str | None = param(None, choices=DEMONSTRATORS)  # a rule-based method that drives demo_sites of the sites (arl/demonstration.py); None: none
     demo_sites: int = param(1, ge=1, le=4096)  # with demonstrator: the sites it drives (the first ones of the batch)
